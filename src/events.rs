@@ -6,7 +6,8 @@
 //! second-order Butterworth versions of ω, as in the thesis (4.2.3):
 //!
 //! 1. **Swings** on ω low-passed at 2.5 Hz: local maxima above a threshold
-//!    relative to the recording's typical swing peak (with an absolute floor),
+//!    relative to the typical swing peak of the 3 s around them
+//!    ([`EventParams::statistics_window_s`]; with an absolute floor),
 //!    whose positive lobe turns the shank by at least a minimum angle (so that
 //!    fidgets while standing are not swings). Peaks sharing one positive lobe
 //!    belong to one swing.
@@ -28,7 +29,11 @@
 //! a bout's first SV event and after its last one is reported as a stride
 //! rejected for [`RejectReason::GaitInitiation`] /
 //! [`RejectReason::GaitTermination`] (so a plot can mark it), one median
-//! stride long. When the bout's first swing begins within one median stride
+//! stride long. A stride whose duration is far from the median of the
+//! bout's strides around it (the last 30 s and the next 3 s) is rejected;
+//! these local statistics, rather than the whole recording's, let the live
+//! analysis decide each stride as batch does ([`crate::streaming`]) and
+//! follow a walk whose pace changes. When the bout's first swing begins within one median stride
 //! of the recording's start, the walk was already under way (a treadmill
 //! recording started mid-walk) and the recording simply starts at its first
 //! SV event; likewise at the end. Strides whose events are ambiguous are
@@ -73,6 +78,11 @@ use crate::filter::{ZeroPhaseLowPass, EDGE_PADDING};
 use crate::recording::{Gap, SagittalSignals};
 use crate::stats::median;
 
+/// How long after its last peak a swing's positive lobe is assumed to end,
+/// s, where the detector must know how far the signal can reach into a
+/// decision ([`EventParams::decision_reach_s`]): swings last 0.3–0.8 s.
+pub const SWING_LOBE_REACH_S: f64 = 1.0;
+
 /// Thresholds of the detector. Every field has a unit and a reason; the
 /// defaults hold for normal, slow hemiparetic and stiff gait at 100 Hz.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -84,10 +94,10 @@ pub struct EventParams {
     /// Low-pass cut-off for toe off, heel strike and the swing peak time, Hz
     /// (thesis 4.2.3: 10 Hz keeps the event minima sharp).
     pub event_cutoff_hz: f64,
-    /// A swing peak must reach this fraction of the recording's typical
-    /// (median) swing peak of the 2.5 Hz ω, dimensionless. 0.4 accepts a
-    /// paretic leg whose peaks are a third smaller than usual and rejects
-    /// stance wiggles.
+    /// A swing peak must reach this fraction of the typical (median) swing
+    /// peak of the 2.5 Hz ω around it (see [`EventParams::statistics_window_s`]),
+    /// dimensionless. 0.4 accepts a paretic leg whose peaks are a third
+    /// smaller than usual and rejects stance wiggles.
     pub swing_peak_relative: f64,
     /// Absolute floor for a swing peak of the 2.5 Hz ω, rad/s. Severely
     /// hemiparetic legs swing with peaks of only 0.8–1.1 rad/s at 2.5 Hz
@@ -134,11 +144,33 @@ pub struct EventParams {
     /// Longest plausible stride, s; swings further apart start a new bout
     /// (slow hemiparetic strides last up to about 2.5 s).
     pub max_stride_s: f64,
-    /// A stride whose duration differs from its bout's median by more than
+    /// A stride whose duration differs from the median of the strides
+    /// around it (see [`EventParams::statistics_window_s`]) by more than
     /// this fraction of the median is rejected, dimensionless (stride time
     /// varies by a few per cent even after stroke; a missed or extra swing
     /// changes it by about half or more).
     pub max_median_deviation: f64,
+    /// Reach of the detector's statistics, s. A swing's peak threshold
+    /// comes from the candidate peaks (maxima above the floor in lobes that
+    /// turn the shank far enough) within this many seconds of its first
+    /// peak, on either side; the median a stride's duration is checked
+    /// against, from the valid strides of its bout that end up to this many
+    /// seconds after its end (and [`EventParams::stride_time_history_s`]
+    /// before it). Local statistics follow a walk whose pace changes, and
+    /// they bound how far past a stride the signal can change its decision
+    /// ([`EventParams::decision_reach_s`]), so that a live analysis
+    /// ([`crate::streaming`]) decides every stride as the batch analysis of
+    /// the whole recording does. 3 s hold two or three strides at a normal
+    /// pace: enough to tell a walk's swings from the fidgets before it.
+    pub statistics_window_s: f64,
+    /// How far back the median stride time of
+    /// [`EventParams::max_median_deviation`] reaches, s: the valid strides
+    /// of the bout that end up to this many seconds before a stride's end
+    /// count. Half a minute holds 15–30 strides, so that gait alternating
+    /// between short and long strides (a circumducting leg after stroke,
+    /// MovingReality MR001) keeps a stable median; a few strides would
+    /// flip between the two and accept or reject strides at random.
+    pub stride_time_history_s: f64,
     /// Added to the 10 Hz HS minimum time to estimate heel contact, s
     /// (measured against heel pressure, see the module documentation).
     pub heel_strike_offset_s: f64,
@@ -164,6 +196,8 @@ impl Default for EventParams {
             min_stride_s: 0.5,
             max_stride_s: 4.0,
             max_median_deviation: 0.4,
+            statistics_window_s: 3.0,
+            stride_time_history_s: 30.0,
             heel_strike_offset_s: 0.004,
             toe_off_offset_s: 0.047,
         }
@@ -179,6 +213,8 @@ impl EventParams {
             ("swing peak floor (rad/s)", self.swing_peak_floor_rps),
             ("minimum stride duration (s)", self.min_stride_s),
             ("maximum median deviation", self.max_median_deviation),
+            ("statistics window (s)", self.statistics_window_s),
+            ("stride-time history (s)", self.stride_time_history_s),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -240,6 +276,17 @@ impl EventParams {
         }
         Ok(())
     }
+
+    /// How far past a stride's end the signal can still change its events
+    /// or its decision, s, assuming a swing's positive lobe ends within
+    /// [`SWING_LOBE_REACH_S`] of its peaks. A stride's closing SV event
+    /// waits for the next swing (up to [`EventParams::max_stride_s`] away),
+    /// whose threshold looks [`EventParams::statistics_window_s`] further;
+    /// its duration check looks at strides ending up to that far past it,
+    /// which depend on the signal as far again.
+    pub fn decision_reach_s(&self) -> f64 {
+        2.0 * self.statistics_window_s + self.max_stride_s + SWING_LOBE_REACH_S
+    }
 }
 
 /// Why a stride carries no numbers. `Display` gives the words used for the
@@ -267,7 +314,8 @@ pub enum RejectReason {
     NoToeOff,
     /// No clear negative ω minimum after the swing peak.
     NoHeelStrike,
-    /// The duration is far from the bout's median stride.
+    /// The duration is far from the median of the bout's strides around it
+    /// ([`EventParams::statistics_window_s`]).
     DurationOutlier { duration_s: f64, median_s: f64 },
 }
 
@@ -317,7 +365,7 @@ impl std::fmt::Display for RejectReason {
                 };
                 write!(
                     f,
-                    "stride duration {duration_s:.2} s is {amount:.0}% {word} than the walk's median {median_s:.2} s"
+                    "stride duration {duration_s:.2} s is {amount:.0}% {word} than the median {median_s:.2} s of the strides around it"
                 )
             }
         }
@@ -480,25 +528,27 @@ pub fn detect_in_filtered(
     if coarse.len() < 3 {
         return Ok(Vec::new());
     }
-    let (swings, swing_threshold_rps) =
-        find_swings(coarse, 1.0 / axis.sample_rate_hz, axis.continues, params);
+    let swings = find_swings(coarse, axis.sample_rate_hz, axis.continues, params);
     let detector = Detector {
         axis,
         coarse,
         fine,
         params,
-        swing_threshold_rps,
     };
     Ok(detector.strides(&swings))
 }
 
-/// Finds the swings: 2.5 Hz ω maxima above the recording's threshold
-/// whose positive lobe turns the shank far enough, grouped by lobe; when
-/// the signal `continues`, also a last lobe still rising at the end, with
-/// its last sample as the peak so far (see [`SignalAxis::continues`]).
-/// Returns them with the recording's swing-peak threshold, rad/s, which
-/// only complete peaks set.
-fn find_swings(w: &[f64], dt: f64, continues: bool, p: &EventParams) -> (Vec<Swing>, f64) {
+/// Finds the swings: 2.5 Hz ω maxima above the local threshold whose
+/// positive lobe turns the shank far enough, grouped by lobe; when the
+/// signal `continues`, also a last lobe still rising at the end, with its
+/// last sample as the peak so far (see [`SignalAxis::continues`]).
+///
+/// The candidates are the maxima above the floor in lobes that turn the
+/// shank far enough; a lobe's threshold comes from the candidates within
+/// [`EventParams::statistics_window_s`] of its first one (only complete
+/// peaks count), and the lobe keeps the peaks that reach it.
+fn find_swings(w: &[f64], sample_rate_hz: f64, continues: bool, p: &EventParams) -> Vec<Swing> {
+    let dt = 1.0 / sample_rate_hz;
     // Each run of positive ω is one lobe, visited once (linear time even
     // when a biased ω stays positive for the whole recording).
     let last = w.len().saturating_sub(1);
@@ -530,23 +580,29 @@ fn find_swings(w: &[f64], dt: f64, continues: bool, p: &EventParams) -> (Vec<Swi
                 lobe_start,
                 lobe_end,
                 peaks,
+                threshold_rps: p.swing_peak_floor_rps,
             });
         }
     }
-    let peak_values: Vec<f64> = lobes
+    let candidates: Vec<usize> = lobes
         .iter()
         .flat_map(|l| l.peaks.iter().copied())
         .filter(|&i| !(continues && i == last))
-        .map(|i| w[i])
         .collect();
-    let typical = median(&peak_values).unwrap_or(0.0);
-    let threshold = p.swing_peak_floor_rps.max(p.swing_peak_relative * typical);
+    let reach = (p.statistics_window_s * sample_rate_hz).round() as usize;
     for lobe in &mut lobes {
+        let centre = lobe.first_peak();
+        let from = candidates.partition_point(|&i| i + reach < centre);
+        let to = candidates.partition_point(|&i| i <= centre + reach);
+        let around: Vec<f64> = candidates[from..to].iter().map(|&i| w[i]).collect();
+        let typical = median(&around).unwrap_or(0.0);
+        let threshold = p.swing_peak_floor_rps.max(p.swing_peak_relative * typical);
+        lobe.threshold_rps = threshold;
         lobe.peaks
             .retain(|&i| (continues && i == last) || w[i] >= threshold);
     }
     lobes.retain(|lobe| !lobe.peaks.is_empty());
-    (lobes, threshold)
+    lobes
 }
 
 /// One swing: the positive lobe of the 2.5 Hz ω and the peaks inside it.
@@ -556,6 +612,8 @@ struct Swing {
     lobe_end: usize,
     /// Sample indices of the peaks, in time order; never empty.
     peaks: Vec<usize>,
+    /// The swing-peak threshold of the 2.5 Hz ω around this swing, rad/s.
+    threshold_rps: f64,
 }
 
 impl Swing {
@@ -582,8 +640,6 @@ struct Detector<'a> {
     coarse: &'a [f64],
     fine: &'a [f64],
     params: &'a EventParams,
-    /// Swing-peak threshold of the 2.5 Hz ω for this recording, rad/s.
-    swing_threshold_rps: f64,
 }
 
 impl Detector<'_> {
@@ -713,42 +769,81 @@ impl Detector<'_> {
             .zip(&bout[1..])
             .map(|(ends, swing)| self.complete_stride(&ends[0], &ends[1], swing))
             .collect();
-        let durations: Vec<f64> = complete
-            .iter()
-            .filter(|s| s.is_valid())
-            .map(StrideEvents::duration_s)
-            .collect();
-        let Some(median_s) = median(&durations) else {
-            out.extend(complete);
-            return;
-        };
-        for stride in complete.iter_mut().filter(|s| s.is_valid()) {
-            let duration_s = stride.duration_s();
-            if (duration_s - median_s).abs() > self.params.max_median_deviation * median_s {
-                stride.rejection = Some(RejectReason::DurationOutlier {
-                    duration_s,
-                    median_s,
-                });
+        let medians = self.local_medians(&complete);
+        for (stride, median_s) in complete.iter_mut().zip(&medians) {
+            let duration_s = self.duration_s(stride);
+            match median_s {
+                Some(median_s)
+                    if stride.is_valid()
+                        && (duration_s - median_s).abs()
+                            > self.params.max_median_deviation * median_s =>
+                {
+                    stride.rejection = Some(RejectReason::DurationOutlier {
+                        duration_s,
+                        median_s: *median_s,
+                    });
+                }
+                _ => {}
             }
         }
-        let median_samples = (median_s * self.axis.sample_rate_hz).round() as usize;
         // Standing before the first swing (or after the last) means the
         // walk starts (ends) inside the recording; a swing within one
         // stride of the recording's edge means it was already under way.
+        // Each segment is one median stride of the bout's edge long.
+        let samples = |median_s: f64| (median_s * self.axis.sample_rate_hz).round() as usize;
         let n = self.fine.len();
         let (first, last) = (&bout[0], &bout[bout.len() - 1]);
         let first_sv = verticals[0].index;
         let last_sv = verticals[verticals.len() - 1].index;
         let previous_end = out.last().map_or(0, |s| s.end);
-        let start = first_sv.saturating_sub(median_samples).max(previous_end);
-        if first.lobe_start >= median_samples && start < first_sv {
-            out.push(self.stride(start, first_sv, first, Some(RejectReason::GaitInitiation)));
+        if let Some(median) = medians[0].map(samples) {
+            let start = first_sv.saturating_sub(median).max(previous_end);
+            if first.lobe_start >= median && start < first_sv {
+                out.push(self.stride(start, first_sv, first, Some(RejectReason::GaitInitiation)));
+            }
         }
         out.extend(complete);
-        if last.lobe_end + median_samples < n {
-            let end = last_sv + median_samples;
-            out.push(self.stride(last_sv, end, last, Some(RejectReason::GaitTermination)));
+        if let Some(median) = medians[medians.len() - 1].map(samples) {
+            if last.lobe_end + median < n {
+                let end = last_sv + median;
+                out.push(self.stride(last_sv, end, last, Some(RejectReason::GaitTermination)));
+            }
         }
+    }
+
+    /// A stride's duration from its sample count, s: the same bits in a
+    /// live window as in the whole recording, whose time axes start
+    /// elsewhere (so no decision flips on a rounding difference).
+    fn duration_s(&self, stride: &StrideEvents) -> f64 {
+        (stride.end - stride.start) as f64 / self.axis.sample_rate_hz
+    }
+
+    /// For each complete stride of a bout, the median duration of the
+    /// valid ones that end at most [`EventParams::stride_time_history_s`]
+    /// before and [`EventParams::statistics_window_s`] after its end, s
+    /// (`None` when there is none).
+    fn local_medians(&self, complete: &[StrideEvents]) -> Vec<Option<f64>> {
+        // In samples, so that a live window, whose time axis starts
+        // elsewhere, draws the same line.
+        let samples = |s: f64| (s * self.axis.sample_rate_hz).round() as usize;
+        let (history, reach) = (
+            samples(self.params.stride_time_history_s),
+            samples(self.params.statistics_window_s),
+        );
+        let valid: Vec<&StrideEvents> = complete.iter().filter(|s| s.is_valid()).collect();
+        complete
+            .iter()
+            .map(|stride| {
+                let around: Vec<f64> = valid
+                    .iter()
+                    .filter(|other| {
+                        other.end + history >= stride.end && other.end <= stride.end + reach
+                    })
+                    .map(|other| self.duration_s(other))
+                    .collect();
+                median(&around)
+            })
+            .collect()
     }
 
     /// A complete SV→SV stride around `swing`, with the first reason (in
@@ -761,7 +856,7 @@ impl Detector<'_> {
     ) -> StrideEvents {
         let mut stride = self.stride(start.index, end.index, swing, None);
         let p = self.params;
-        let duration_s = stride.duration_s();
+        let duration_s = self.duration_s(&stride);
         let over_gap = self
             .axis
             .gaps
@@ -857,7 +952,7 @@ impl Detector<'_> {
         let mut dip_since_last = f64::INFINITY;
         for k in from..=to {
             dip_since_last = dip_since_last.min(w[k]);
-            let is_peak = w[k] > w[k - 1] && w[k] >= w[k + 1] && w[k] >= self.swing_threshold_rps;
+            let is_peak = w[k] > w[k - 1] && w[k] >= w[k + 1] && w[k] >= swing.threshold_rps;
             if !is_peak {
                 continue;
             }

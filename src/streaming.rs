@@ -31,51 +31,49 @@
 //! 38 samples. The window is re-analysed every
 //! [`StreamingOptions::update_interval_s`] of new samples.
 //!
-//! # Latency: final and provisional strides
+//! # When a stride is final
 //!
-//! The closing shank-vertical (SV) event of a stride is the stance maximum
-//! of the 2.5 Hz ω before the *next* swing, so the detector places it only
-//! once it has seen that swing. Add the 2.5 Hz settling margin and the
-//! update interval: fed sample by sample, a *final* stride is out a median
-//! 3.39 s (worst 3.42 s) after its closing SV event at 1.1 m/s, 3.36 s on
-//! the real treadmill recordings (measured in
-//! `tests/streaming_equals_batch.rs`).
+//! The detector's decisions use statistics of the strides around a stride
+//! — the swing-peak threshold from the swing peaks within 3 s, the median
+//! stride time from the strides of the last 30 s and the next 3 s
+//! ([`EventParams::statistics_window_s`],
+//! [`EventParams::stride_time_history_s`]) — so the signal can change a
+//! stride's events or decision only up to
+//! [`EventParams::decision_reach_s`] past its end (11 s by default). The
+//! final pass, over the whole window every [`FINAL_PASS_INTERVAL_S`],
+//! reports a stride once its settled part reaches that far; the window
+//! reaches back as far as the statistics of the next stride do. So final
+//! strides are the batch strides with the same decisions, on irregular
+//! real gait too: streamed sample by sample, the ten MovingReality
+//! treadmill trials of people after stroke gave all 2723 strides with
+//! batch's boundaries, events, accept/reject decisions and (where valid)
+//! numbers (`tests/streaming_equals_batch.rs`). Fed sample by sample, a
+//! final stride is out a median 12.4 s (worst 14.3 s) after its closing
+//! shank-vertical (SV) event at 1.1 m/s, 14.0 s on the treadmill trials.
+//!
+//! # Latency: provisional strides
 //!
 //! So that a clinician sees each stride while the patient walks, every
 //! stride is also reported early, as *provisional*
-//! ([`FinishedStride::provisional`], [`StreamingOptions::provisional`]):
-//! the same window is analysed up to its newest sample, with its end left
-//! open ([`crate::events::SignalAxis::continues`]), so that the next swing
+//! ([`FinishedStride::provisional`], [`StreamingOptions::provisional`]).
+//! The closing SV event of a stride is the stance maximum of the 2.5 Hz ω
+//! before the *next* swing, so no report can come before that swing has
+//! begun. At every update the tail of the window (the last reported
+//! stride's swing and the one before it, with their thresholds' reach) is
+//! analysed up to its newest sample, with its end left open
+//! ([`crate::events::SignalAxis::continues`]), so that the next swing
 //! closes the stance before it as soon as its 2.5 Hz ω has risen past the
 //! swing floor and turned the shank by the minimum excursion — before its
 //! peak. The 10 Hz signals the numbers come from have settled by then
 //! (the SV event lies some 0.4 s inside the window), so the early numbers
 //! are the batch numbers unless the unsettled 2.5 Hz end moves a stride
-//! boundary or a decision. Measured: at 1.1 m/s provisional strides come
-//! 0.55 s after their closing SV event (0.35 s of it is the gait's own SV
-//! to toe off; at 1.6 m/s 0.47 s, at 0.6 m/s 0.69 s) and all equalled
-//! batch; on the real treadmill recordings 0.54 s median, 97.7 % (2568 of
-//! 2628) equal to batch within 1e-6. The final report of a stride follows
-//! and supersedes it.
-//!
-//! # What stays different from batch
-//!
-//! Two decisions of the batch detector use statistics of the whole
-//! recording that a live estimator cannot know yet; here they come from the
-//! window (a few strides): the swing-peak threshold (a fraction of the
-//! median swing peak) and the bout's median stride time, which rejects
-//! duration outliers and sets the length of the gait-initiation and
-//! -termination segments. Steady walking is far from both thresholds, so
-//! complete strides agree; the initiation segment's start and the
-//! termination segment's end (both rejected, without numbers) can differ by
-//! the difference of the medians. Irregular gait is not: streamed sample by
-//! sample, the ten MovingReality treadmill trials of people after stroke
-//! gave all 2720 strides with batch's boundaries and events and, where
-//! both accepted a stride, its numbers — but 48 accept/reject decisions
-//! (1.8 %) differed, 22 of them in one trial (MR001_FBIC04, a circumducting
-//! leg whose strides last 1.1–3.3 s), where a stride's duration sits near
-//! the outlier limit of one median and not the other, or a second swing
-//! peak near the threshold.
+//! boundary, or the statistics of the short tail move a decision.
+//! Measured: at 1.1 m/s provisional strides come 0.55 s after their
+//! closing SV event (0.35 s of it is the gait's own SV to toe off; at
+//! 1.6 m/s 0.47 s, at 0.6 m/s 0.69 s) and all equalled batch; on the real
+//! treadmill recordings 0.54 s median, 97.9 % (2573 of 2628) equal to
+//! batch within 1e-6. The final report of a stride follows and supersedes
+//! it.
 //!
 //! # Session flow
 //!
@@ -92,19 +90,15 @@
 //! stream equals. [`StreamingAnalyzer::finish`] flushes what the batch
 //! analysis reports at the recording's end, including gait termination.
 //!
-//! Strides come out in time order, with one exception: when a bout's
-//! first complete stride is rejected (say, over a gap), the detector gives
-//! the bout's initiation segment only once a valid stride gives the bout a
-//! median stride time, so the initiation comes out after the strides
-//! before that one.
+//! Strides come out in time order.
 //!
-//! Memory stays bounded: a leg keeps raw samples from a settling margin
-//! plus half a second before the start of the stride before the last
-//! finished one (three of a bout's swings must be in view for its
-//! termination to be found) or before the last valid one, from two of the
-//! longest strides before the bout's start while its initiation is not
-//! out, and never more than three of the longest strides plus both
-//! margins (when no stride finishes, e.g. standing).
+//! Memory stays bounded: a leg keeps raw samples from the finished stride
+//! before the oldest one the median stride time of the next stride can
+//! reach (30 s), less a swing threshold's reach (4 s), the settling margin
+//! and half a second, and never more than everything a decision can
+//! depend on (about 63 s at 100 Hz) when no stride finishes, e.g.
+//! standing. A simulated one-hour session held at most 5413 samples
+//! (300 KB) per leg.
 //!
 //! ```
 //! use shankgait::pipeline::AnalysisOptions;
@@ -128,8 +122,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::alignment::{find_mounting, AlignmentOptions, Mounting};
 use crate::error::{Error, Result};
+use std::collections::VecDeque;
+
 use crate::events::{
     detect_in_filtered, DetectionSignals, EventParams, RejectReason, SignalAxis, StrideEvents,
+    SWING_LOBE_REACH_S,
 };
 use crate::filter::EDGE_PADDING;
 use crate::pipeline::{
@@ -187,10 +184,12 @@ pub struct StreamingOptions {
     /// Filter end transients must have decayed below this fraction of the
     /// signal before a sample is used, dimensionless. Default 1e-13
     /// (bit-level: identical event indices); 1e-6 gives values within 1e-6
-    /// with about half the latency but event indices that may differ.
+    /// with a shorter settling margin (1.31 s instead of 2.76 s at 100 Hz)
+    /// but event indices that may differ.
     pub settling_tolerance: f64,
-    /// Time between two re-analyses of a leg's window, s. Default 0.05
-    /// (adds at most that to the latency).
+    /// Time between two re-analyses of a leg's window (its tail, for
+    /// provisional strides), s. Default 0.02 (adds at most that to the
+    /// latency).
     pub update_interval_s: f64,
     /// Also report each stride early, as soon as the next swing has begun
     /// ([`FinishedStride::provisional`]), before the filters have settled
@@ -299,10 +298,10 @@ pub fn settling_samples(cutoff_hz: f64, sample_rate_hz: f64, tolerance: f64) -> 
     Ok(EDGE_PADDING + (tolerance.ln() / radius.ln()).ceil() as usize)
 }
 
-/// Seconds after a termination segment's start before it is final: the
-/// bout could still continue with a swing up to the longest stride later,
-/// and that swing's lobe needs time to be seen whole.
-const TERMINATION_SETTLE_S: f64 = 1.0;
+/// Seconds between two final passes over the whole window. A final stride
+/// waits for [`EventParams::decision_reach_s`] (11 s by default) anyway;
+/// the provisional pass, over the window's tail only, runs at every update.
+const FINAL_PASS_INTERVAL_S: f64 = 0.5;
 
 /// Raw samples kept before the window part the detector needs, s, so the
 /// last finished stride's swing lies wholly inside the next window.
@@ -338,24 +337,13 @@ struct LegStream {
     mounting: Option<(String, Mounting)>,
     /// Seconds from the first sample after which the mounting is sought next.
     next_mounting_attempt_s: f64,
-    /// Grid indices of the last finished stride's start and end.
-    finished: Option<(usize, usize)>,
-    /// Grid index of the start of the stride finished before it.
-    earlier_start: Option<usize>,
+    /// Grid indices (start, end) of the finished strides a later stride's
+    /// decision can still depend on, in time order (the last is the newest).
+    finished: VecDeque<(usize, usize)>,
     /// Grid index of the end of the last provisional stride reported.
     provisional_end: Option<usize>,
-    /// Grid index of the start of the stride finished before the last
-    /// valid one. The window reaches back to it and to `earlier_start`: the
-    /// detector reports a bout's termination only with a valid stride of
-    /// the bout in view (its length comes from their median), and sees a
-    /// stride only with the swings on both sides of it.
-    valid_reach: Option<usize>,
-    /// Grid index of the start of the current bout's first complete
-    /// stride, and whether its initiation segment is out. The detector
-    /// reports the initiation only once the bout has a valid stride (its
-    /// length is their median), which can be after the first stride.
-    bout_start: Option<usize>,
-    bout_initiated: bool,
+    /// Newest sample time at the last final pass, s.
+    final_pass_at_s: f64,
     /// Strides finished so far.
     stride_count: usize,
     /// Newest sample time at the last window update, s.
@@ -370,15 +358,20 @@ struct GridPlan {
     grid: Grid,
     /// Settling margin at each window end, samples.
     margin: usize,
-    /// Raw history kept before the last finished stride, grid samples.
-    history: usize,
-    /// Largest window kept when no stride finishes, grid samples.
+    /// Raw samples kept before what the detector needs: the settling
+    /// margin and a pre-roll, grid samples.
+    pre_roll: usize,
+    /// How far back the median stride time reaches, grid samples
+    /// ([`EventParams::stride_time_history_s`]).
+    stride_history: usize,
+    /// How far before a swing its threshold's candidates (and their lobes)
+    /// reach, grid samples.
+    threshold_reach: usize,
+    /// The longest stride, grid samples.
+    max_stride: usize,
+    /// Largest window kept, grid samples: everything a stride's decision
+    /// can depend on, when no stride finishes for a while (standing).
     max_window: usize,
-    /// Reach before a bout's first shank-vertical event while its
-    /// initiation is not out: the initiation segment is up to a stride
-    /// long and is reported only with standing before its swing, up to
-    /// another stride (two of the longest strides, grid samples).
-    initiation_reach: usize,
 }
 
 impl StreamingAnalyzer {
@@ -401,12 +394,9 @@ impl StreamingAnalyzer {
                 grid: None,
                 mounting,
                 next_mounting_attempt_s: streaming.mounting_after_s,
-                finished: None,
-                earlier_start: None,
+                finished: VecDeque::new(),
                 provisional_end: None,
-                valid_reach: None,
-                bout_start: None,
-                bout_initiated: false,
+                final_pass_at_s: f64::NEG_INFINITY,
                 stride_count: 0,
                 updated_at_s: f64::NEG_INFINITY,
                 most_buffered: 0,
@@ -493,7 +483,7 @@ impl StreamingAnalyzer {
     }
 
     /// Raw samples held for `leg` now, and the most held at any time
-    /// (memory: 56 bytes each; a one-hour session held at most 1304 once
+    /// (memory: 56 bytes each; a one-hour session held at most 5413 once
     /// the mounting was fixed).
     pub fn buffered_samples(&self, leg: Leg) -> (usize, usize) {
         let stream = &self.legs[slot(leg)];
@@ -533,6 +523,44 @@ fn mounting_spec(mounting: &Mounting) -> String {
     let [sx, sy, sz] = mounting.sagittal;
     let [ux, uy, uz] = mounting.normal;
     format!("sagittal={sx} {sy} {sz},up={ux} {uy} {uz}")
+}
+
+/// A window (or its tail) resampled, projected and filtered.
+struct Window {
+    /// Grid index of its first sample.
+    first_index: usize,
+    /// Its projected signals.
+    signals: SagittalSignals,
+    filtered: DetectionSignals,
+    /// Index of the first settled sample: where the detector's view starts.
+    from: usize,
+}
+
+impl Window {
+    /// Grid index of the view's first sample.
+    fn view_start(&self) -> usize {
+        self.first_index + self.from
+    }
+
+    /// The view's time axis; `continues` leaves its end open.
+    fn axis(&self, plan: &GridPlan, continues: bool) -> SignalAxis<'_> {
+        SignalAxis {
+            t0_s: plan.grid.origin_s + self.view_start() as f64 / plan.grid.rate_hz,
+            sample_rate_hz: plan.grid.rate_hz,
+            gaps: &self.signals.gaps,
+            continues,
+        }
+    }
+
+    fn measurer<'a>(&'a self, leg: Leg, options: &'a AnalysisOptions) -> WindowMeasurer<'a> {
+        WindowMeasurer {
+            raw: &self.signals,
+            options,
+            stride_options: stride_options(leg, options),
+            integration: None,
+            view_offset: self.from,
+        }
+    }
 }
 
 /// Measures the strides the detector finds in a window's view, with the
@@ -658,12 +686,23 @@ impl LegStream {
             margin = margin.max(settling_samples(cutoff, rate_hz, tol)?);
         }
         let samples = |seconds: f64| (seconds * rate_hz).ceil() as usize;
+        let threshold_reach_s = params.statistics_window_s + SWING_LOBE_REACH_S;
+        // Back from the newest sample: the decision reach, the stride being
+        // decided, the strides of the median stride time before it and the
+        // one before them, and the reach of that one's swing threshold.
+        let max_window_s = PRE_ROLL_S
+            + params.decision_reach_s()
+            + params.stride_time_history_s
+            + 3.0 * params.max_stride_s
+            + threshold_reach_s;
         self.grid = Some(GridPlan {
             grid: Grid { origin_s, rate_hz },
             margin,
-            history: margin + samples(PRE_ROLL_S),
-            max_window: 2 * margin + samples(PRE_ROLL_S + 3.0 * params.max_stride_s),
-            initiation_reach: samples(2.0 * params.max_stride_s),
+            pre_roll: margin + samples(PRE_ROLL_S),
+            stride_history: samples(params.stride_time_history_s),
+            threshold_reach: samples(threshold_reach_s),
+            max_stride: samples(params.max_stride_s),
+            max_window: 2 * margin + samples(max_window_s),
         });
         Ok(true)
     }
@@ -708,9 +747,11 @@ impl LegStream {
         Ok(false)
     }
 
-    /// Re-analyses the window and returns the strides it finishes, then, if
-    /// `provisional`, the strides the open-ended window closes early. `at_end`
-    /// means the window ends at the recording's end.
+    /// Re-analyses the window: the final pass (every [`FINAL_PASS_INTERVAL_S`]
+    /// and at the end) returns the strides whose decision the window
+    /// settles, then, if `provisional`, the early pass the strides an
+    /// open-ended tail of it closes. `at_end` means the window ends at the
+    /// recording's end.
     fn update(
         &mut self,
         options: &AnalysisOptions,
@@ -718,158 +759,249 @@ impl LegStream {
         provisional: bool,
         at_end: bool,
     ) -> Result<Vec<FinishedStride>> {
-        let (Some(plan), Some((_, mounting))) = (self.grid, self.mounting.as_ref()) else {
+        let (Some(plan), Some(newest_s)) = (self.grid, self.raw.time_s.last().copied()) else {
             return Ok(Vec::new());
         };
-        if self.raw.len() < 2 {
+        if self.mounting.is_none() || self.raw.len() < 2 {
             return Ok(Vec::new());
         }
-        let (first_index, uniform) = to_uniform_on_grid(&self.raw, &options.gaps, &plan.grid)?;
-        let raw = mounting.project(&uniform);
-        let newest_s = self.raw.time_s.last().copied().unwrap_or_default();
         self.updated_at_s = newest_s;
-        let n = raw.len();
-        // The settled part: away from the window's ends unless they are
-        // the recording's own.
+        let mut out = Vec::new();
+        if at_end || newest_s - self.final_pass_at_s >= FINAL_PASS_INTERVAL_S {
+            self.final_pass_at_s = newest_s;
+            out.extend(self.final_pass(&plan, options, params, at_end)?);
+        }
+        if provisional && !at_end {
+            out.extend(self.provisional_pass(&plan, options, params)?);
+        }
+        Ok(out)
+    }
+
+    /// Resamples and projects the raw samples from `from_s` on and filters
+    /// them for detection; `None` while too short to filter.
+    fn prepare(
+        &self,
+        plan: &GridPlan,
+        options: &AnalysisOptions,
+        params: &EventParams,
+        from_s: f64,
+    ) -> Result<Option<Window>> {
+        let Some((_, mounting)) = self.mounting.as_ref() else {
+            return Ok(None);
+        };
+        let keep = self
+            .raw
+            .time_s
+            .partition_point(|&t| t < from_s)
+            .saturating_sub(1);
+        let part;
+        let samples = if keep == 0 {
+            &self.raw
+        } else {
+            part = ImuRecording {
+                time_s: self.raw.time_s[keep..].to_vec(),
+                acc_mps2: self.raw.acc_mps2[keep..].to_vec(),
+                gyr_dps: self.raw.gyr_dps[keep..].to_vec(),
+            };
+            &part
+        };
+        if samples.len() < 2 {
+            return Ok(None);
+        }
+        let (first_index, uniform) = to_uniform_on_grid(samples, &options.gaps, &plan.grid)?;
+        let signals = mounting.project(&uniform);
+        let n = signals.len();
+        if n <= EDGE_PADDING {
+            return Ok(None);
+        }
+        let filtered = DetectionSignals::new(&signals.omega_rps, signals.sample_rate_hz, params)?;
+        // The settled start: the margin in unless it is the recording's own.
         let from = if first_index == 0 { 0 } else { plan.margin };
+        Ok(Some(Window {
+            first_index,
+            signals,
+            filtered,
+            from,
+        }))
+    }
+
+    /// The strides of the whole window whose events and decision can no
+    /// longer change ([`EventParams::decision_reach_s`]) and are not out yet.
+    fn final_pass(
+        &mut self,
+        plan: &GridPlan,
+        options: &AnalysisOptions,
+        params: &EventParams,
+        at_end: bool,
+    ) -> Result<Vec<FinishedStride>> {
+        let window_start_s = self.raw.time_s.first().copied().unwrap_or_default();
+        let Some(window) = self.prepare(plan, options, params, window_start_s)? else {
+            return Ok(Vec::new());
+        };
+        let n = window.signals.len();
         let to = if at_end {
             n
         } else {
             n.saturating_sub(plan.margin)
         };
-        if n <= EDGE_PADDING || to < from + 3 {
+        if to < window.from + 3 {
             return Ok(Vec::new());
         }
-        let filtered = DetectionSignals::new(&raw.omega_rps, raw.sample_rate_hz, params)?;
-        let view_start = first_index + from;
-        let axis = SignalAxis {
-            t0_s: plan.grid.origin_s + view_start as f64 / plan.grid.rate_hz,
-            sample_rate_hz: plan.grid.rate_hz,
-            gaps: &raw.gaps,
-            continues: false,
-        };
-        let view_end_s = axis.t0_s + (to - from - 1) as f64 / plan.grid.rate_hz;
+        let axis = window.axis(plan, false);
+        let view_end_s = axis.t0_s + (to - window.from - 1) as f64 / plan.grid.rate_hz;
         let events = detect_in_filtered(
             &axis,
-            &filtered.coarse_rps[from..to],
-            &filtered.fine_rps[from..to],
+            &window.filtered.coarse_rps[window.from..to],
+            &window.filtered.fine_rps[window.from..to],
             params,
         )?;
-        let mut measurer = WindowMeasurer {
-            raw: &raw,
-            options,
-            stride_options: stride_options(self.leg, options),
-            integration: None,
-            view_offset: from,
+        let reach_s = params.decision_reach_s();
+        // The latest signal time a reported stride's decision can depend on.
+        let decided_by_s = |i: usize| -> f64 {
+            let stride = &events[i];
+            match stride.rejection {
+                Some(RejectReason::GaitTermination) => {
+                    stride.start_s + params.max_stride_s + reach_s
+                }
+                // Its length is the median stride time at the bout's
+                // first complete stride, which follows it.
+                Some(RejectReason::GaitInitiation) => events
+                    .get(i + 1)
+                    .map_or(f64::INFINITY, |next| next.end_s + reach_s),
+                _ => stride.end_s + reach_s,
+            }
         };
+        let mut measurer = window.measurer(self.leg, options);
+        let view_start = window.view_start();
+        let newest_s = self.updated_at_s;
         let mut out = Vec::new();
-        for view_events in events {
+        for (i, view_events) in events.iter().enumerate() {
             let (start, end) = (view_start + view_events.start, view_start + view_events.end);
             let termination = view_events.rejection == Some(RejectReason::GaitTermination);
-            let initiation = view_events.rejection == Some(RejectReason::GaitInitiation);
-            let late_initiation =
-                initiation && !self.bout_initiated && self.bout_start == Some(end);
-            let is_new = match self.finished {
+            let is_new = match self.finished.back() {
                 None => true,
-                Some((_, finished_end)) if termination => start >= finished_end,
-                Some((_, finished_end)) => end > finished_end || late_initiation,
+                Some(&(_, finished_end)) if termination => start >= finished_end,
+                Some(&(_, finished_end)) => end > finished_end,
             };
             if !is_new {
                 continue;
             }
-            let settled = !termination
-                || at_end
-                || view_end_s >= view_events.start_s + params.max_stride_s + TERMINATION_SETTLE_S;
-            if !settled {
+            if !at_end && view_end_s < decided_by_s(i) {
                 break;
             }
-            let result = measurer.measure(&view_events)?;
-            let valid = result.valid;
-            let finished = FinishedStride {
+            out.push(FinishedStride {
                 leg: self.leg,
-                result,
+                result: measurer.measure(view_events)?,
+                events: StrideEvents {
+                    start,
+                    end,
+                    ..view_events.clone()
+                },
+                available_at_s: newest_s,
+                provisional: false,
+            });
+            self.finished.push_back((start, end));
+            self.stride_count += 1;
+        }
+        self.trim(plan, window.first_index + n - 1);
+        Ok(out)
+    }
+
+    /// The strides not reported yet that the open-ended tail of the window
+    /// closes, as provisional reports.
+    fn provisional_pass(
+        &mut self,
+        plan: &GridPlan,
+        options: &AnalysisOptions,
+        params: &EventParams,
+    ) -> Result<Vec<FinishedStride>> {
+        let Some(newest_s) = self.raw.time_s.last().copied() else {
+            return Ok(Vec::new());
+        };
+        let reported_until = self
+            .finished
+            .back()
+            .map(|&(_, end)| end)
+            .max(self.provisional_end);
+        // A stride closing now needs its own swing and the one before it
+        // (for its first SV event), with their thresholds' reach.
+        let grid_time = |index: usize| plan.grid.origin_s + index as f64 / plan.grid.rate_hz;
+        let reach = plan.pre_roll + plan.threshold_reach;
+        let from_reported = reported_until.map_or(f64::NEG_INFINITY, |end| {
+            grid_time(end.saturating_sub(plan.max_stride + reach))
+        });
+        let rate = plan.grid.rate_hz;
+        let from_newest = newest_s - (3 * plan.max_stride + reach) as f64 / rate;
+        let Some(window) = self.prepare(plan, options, params, from_reported.max(from_newest))?
+        else {
+            return Ok(Vec::new());
+        };
+        if window.signals.len() < window.from + 3 {
+            return Ok(Vec::new());
+        }
+        let axis = window.axis(plan, true);
+        let early = detect_in_filtered(
+            &axis,
+            &window.filtered.coarse_rps[window.from..],
+            &window.filtered.fine_rps[window.from..],
+            params,
+        )?;
+        let mut measurer = window.measurer(self.leg, options);
+        let view_start = window.view_start();
+        let mut out = Vec::new();
+        for view_events in early {
+            let (start, end) = (view_start + view_events.start, view_start + view_events.end);
+            let segment = matches!(
+                view_events.rejection,
+                Some(RejectReason::GaitInitiation | RejectReason::GaitTermination)
+            );
+            let reported_until = self
+                .finished
+                .back()
+                .map(|&(_, end)| end)
+                .max(self.provisional_end);
+            if segment || reported_until.is_some_and(|until| end <= until) {
+                continue;
+            }
+            out.push(FinishedStride {
+                leg: self.leg,
+                result: measurer.measure(&view_events)?,
                 events: StrideEvents {
                     start,
                     end,
                     ..view_events
                 },
                 available_at_s: newest_s,
-                provisional: false,
-            };
-            if initiation {
-                (self.bout_start, self.bout_initiated) = (Some(end), true);
-            } else if termination {
-                self.bout_start = None;
-            } else if self.bout_start.is_none() {
-                (self.bout_start, self.bout_initiated) = (Some(start), false);
-            }
-            if late_initiation {
-                // Out of order: the rest of the state already covers it.
-                out.push(finished);
-                self.stride_count += 1;
-                continue;
-            }
-            self.earlier_start = self.finished.map(|(start, _)| start).or(Some(start));
-            if valid {
-                self.valid_reach = self.earlier_start;
-            }
-            self.finished = Some((start, end));
-            out.push(finished);
-            self.stride_count += 1;
+                provisional: true,
+            });
+            self.provisional_end = Some(end);
         }
-        if provisional {
-            // The same window to its newest sample, its end left open: the
-            // strides it closes that have not been reported yet.
-            let open_axis = SignalAxis {
-                continues: true,
-                ..axis
-            };
-            let early = detect_in_filtered(
-                &open_axis,
-                &filtered.coarse_rps[from..],
-                &filtered.fine_rps[from..],
-                params,
-            )?;
-            for view_events in early {
-                let (start, end) = (view_start + view_events.start, view_start + view_events.end);
-                let segment = matches!(
-                    view_events.rejection,
-                    Some(RejectReason::GaitInitiation | RejectReason::GaitTermination)
-                );
-                let reported_until = self.finished.map(|(_, end)| end).max(self.provisional_end);
-                if segment || reported_until.is_some_and(|until| end <= until) {
-                    continue;
-                }
-                out.push(FinishedStride {
-                    leg: self.leg,
-                    result: measurer.measure(&view_events)?,
-                    events: StrideEvents {
-                        start,
-                        end,
-                        ..view_events
-                    },
-                    available_at_s: newest_s,
-                    provisional: true,
-                });
-                self.provisional_end = Some(end);
-            }
-        }
-        let newest_index = first_index + n - 1;
-        let pending_initiation = match self.bout_start {
-            Some(start) if !self.bout_initiated => {
-                Some(start.saturating_sub(plan.initiation_reach))
-            }
-            _ => None,
-        };
-        let reach = [self.earlier_start, self.valid_reach, pending_initiation]
-            .into_iter()
-            .flatten()
-            .min();
-        let keep_from = reach
-            .map_or(0, |start| start.saturating_sub(plan.history))
+        Ok(out)
+    }
+
+    /// Drops what no later decision needs: raw samples from before the
+    /// finished stride preceding the oldest one within the median stride
+    /// time's reach of the newest (less its swing threshold's reach and
+    /// the pre-roll), and never more than [`GridPlan::max_window`] before
+    /// `newest_index`.
+    fn trim(&mut self, plan: &GridPlan, newest_index: usize) {
+        let last_end = self.finished.back().map(|&(_, end)| end);
+        let reach_start = last_end.map(|last_end| {
+            let needed = self
+                .finished
+                .iter()
+                .position(|&(_, end)| end + plan.stride_history >= last_end)
+                .unwrap_or(0);
+            let kept = needed.saturating_sub(1);
+            self.finished.drain(..kept);
+            self.finished[0].0
+        });
+        let keep_from = reach_start
+            .map_or(0, |start| {
+                start.saturating_sub(plan.threshold_reach + plan.pre_roll)
+            })
             .max(newest_index.saturating_sub(plan.max_window));
         self.trim_before(plan.grid.origin_s + keep_from as f64 / plan.grid.rate_hz);
-        Ok(out)
     }
 
     /// Drops raw samples before `time_s`, keeping the one just before it so
@@ -1020,11 +1152,12 @@ mod tests {
             }
         }
         // Standing ends at 3 s; the first stride closes about 1.5 s later
-        // and is out some 3.4 s after that, before the 10 s a mounting
-        // search would wait for.
+        // and is out (provisional) about 0.6 s after that, before the 10 s
+        // a mounting search would wait for.
         let first_out_s = first_out_s.unwrap();
-        assert!(first_out_s < 9.0, "first stride out at {first_out_s} s");
+        assert!(first_out_s < 6.0, "first stride out at {first_out_s} s");
         assert_eq!(live.batch_options().mounting.left, Some(spec));
-        assert!(live.stride_count(Leg::Left) >= 20);
+        let finished = live.stride_count(Leg::Left) + live.finish().unwrap().len();
+        assert!(finished >= 20, "{finished} strides");
     }
 }

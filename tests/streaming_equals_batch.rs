@@ -6,10 +6,13 @@
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use shankgait::events::EventParams;
 use shankgait::pipeline::{analyze_recordings, AnalysisOptions};
 use shankgait::result::StrideResult;
 use shankgait::simulator::{simulate, GaitPattern, SimulationConfig};
-use shankgait::streaming::{FinishedStride, ImuSample, StreamingAnalyzer, StreamingOptions};
+use shankgait::streaming::{
+    settling_samples, FinishedStride, ImuSample, StreamingAnalyzer, StreamingOptions,
+};
 use shankgait::{ImuRecording, Leg};
 
 /// Streams both legs, interleaved in random chunks of 1 to `max_chunk`
@@ -277,6 +280,20 @@ fn check(
     out
 }
 
+/// The longest a final stride can wait after its closing SV event when fed
+/// sample by sample at 100 Hz, s: the detector's decision reach, the 2.5 Hz
+/// filter's settling margin, one final-pass interval (0.5 s) and one update
+/// interval with one sample.
+fn final_latency_bound_s() -> f64 {
+    let settling_s = settling_samples(2.5, 100.0, 1e-13).unwrap() as f64 / 100.0;
+    let streaming = StreamingOptions::default();
+    EventParams::default().decision_reach_s()
+        + settling_s
+        + 0.5
+        + streaming.update_interval_s
+        + 0.01
+}
+
 /// Median and largest of the latencies, s.
 fn median_and_worst(values: Vec<f64>) -> (f64, f64) {
     let median = shankgait::stats::median(&values).expect("some strides were closed");
@@ -326,15 +343,20 @@ fn streamed_in_random_chunks_equals_batch() {
              {} of {} equal to batch",
             early.equal, early.count
         );
-        // Measured with single samples: final 3.39 s median, 3.42 s worst
-        // (the next swing's peak plus the 2.75 s settling of the 2.5 Hz
-        // filter plus the update interval); chunks add up to their length.
+        // Measured with single samples: final 12.43 s median, 14.26 s worst.
+        // A final stride waits until its decision cannot change: the
+        // decision reach past its end (11 s by default), the 2.76 s
+        // settling of the 2.5 Hz filter and up to one final-pass interval;
+        // chunks add up to their length.
         // Provisional: 0.55 s median, 0.56 s worst at 1.1 m/s (0.35 s from
         // the shank-vertical event to toe off, then 0.2 s until the 2.5 Hz
         // ω of the next swing has turned positive past the swing floor),
         // every one equal to batch (31 of 31 in both normal walks).
         if *max_chunk == 1 {
-            assert!(worst < 3.6, "{name}: worst latency {worst:.2} s");
+            assert!(
+                worst <= final_latency_bound_s(),
+                "{name}: worst latency {worst:.2} s"
+            );
             assert!(
                 early_worst < 0.6,
                 "{name}: worst provisional latency {early_worst:.2} s"
@@ -368,10 +390,9 @@ fn with_a_looser_settling_tolerance_strides_still_agree() {
         );
     }
     let (median, worst) = median_and_worst(latencies);
-    // Measured: the same strides and events, latency median 1.96 s, worst
-    // 2.02 s (1e-13: 3.40 s). Even 1e-2 (1.14 s) agreed on these walks —
-    // the sensitive comparisons lie half a second inside the settled part —
-    // but without the margin's guarantee.
+    // The same strides and events, with a settling margin of 1.31 s instead
+    // of 2.76 s (measured on these four walks: latency median 12.33 s,
+    // worst 12.79 s; the decision reach dominates).
     eprintln!("tolerance 1e-6: latency median {median:.2} s, worst {worst:.2} s");
 }
 
@@ -430,12 +451,22 @@ fn one_hour_session_keeps_memory_bounded() {
         streamed.len(),
         started.elapsed().as_secs_f64()
     );
-    // Measured: at most 1304 samples after the mounting was fixed (73 KB),
-    // 35 s in a debug build. The window: 2 × 276 settling samples, 0.5 s pre-roll and three of the
-    // longest (4 s) strides at most, 1800 samples; 10 s (1000 samples) plus
-    // a chunk before the mounting is known.
+    // The window: 2 × 276 settling samples, the 0.5 s pre-roll, the
+    // decision reach (11 s), the median stride time's history (30 s),
+    // three of the longest (4 s) strides and a swing threshold's reach
+    // (4 s): 6302 samples, plus one chunk. Measured: at most MEASURED
+    // samples after the mounting was fixed; 10 s (1000 samples) plus a
+    // chunk before the mounting is known.
+    let p = EventParams::default();
+    let window_s = 0.5
+        + p.decision_reach_s()
+        + p.stride_time_history_s
+        + 3.0 * p.max_stride_s
+        + p.statistics_window_s
+        + shankgait::events::SWING_LOBE_REACH_S;
+    let bound = 2 * 276 + (window_s * 100.0).ceil() as usize + 40;
     for held in most_after_mounting {
-        assert!(held <= 1850, "{held} samples held");
+        assert!(held <= bound, "{held} samples held, more than {bound}");
     }
 }
 
@@ -653,12 +684,15 @@ fn real_treadmill_recordings_streamed_match_batch() {
     }
     let (median, worst) = median_and_worst(final_latencies_s);
     let (early_median, early_worst) = median_and_worst(early_latencies_s);
-    // Measured: 2720 strides, 48 decisions differ (22 in MR001_FBIC04);
-    // final strides 3.36 s median; provisional 0.54 s median, 2568 of 2628
-    // equal to batch.
-    assert!(
-        (decided_otherwise as f64) < 0.025 * strides as f64,
+    // Measured: 2723 strides, none decided otherwise; final strides
+    // 13.98 s median; provisional 0.54 s median, 2573 of 2628 equal to batch.
+    assert_eq!(
+        decided_otherwise, 0,
         "{decided_otherwise} of {strides} decisions differ"
+    );
+    assert!(
+        worst <= final_latency_bound_s(),
+        "final latency {worst:.2} s"
     );
     assert!(
         early_equal as f64 >= 0.95 * early as f64 && early_median < 0.6,

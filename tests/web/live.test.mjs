@@ -127,14 +127,17 @@ test('open protocol over Bluetooth, two legs in real time: live strides, a dropp
   await page.locator('shank-gait-analyzer [data-role=results]:not([hidden])').waitFor({ timeout: 60_000 });
 
   const liveValid = live.filter((row) => row.valid && !row.provisional);
-  assert.ok(liveValid.filter((r) => r.leg === 'right').length >= 18, `right: ${liveValid.filter((r) => r.leg === 'right').length} valid strides live`);
+  const shownRight = live.filter((row) => row.valid && row.leg === 'right').length;
+  assert.ok(shownRight >= 18, `right: ${shownRight} valid strides live`);
   const gapRows = live.filter((row) => row.leg === 'left' && row.gap);
   assert.ok(gapRows.length >= 1, 'a left stride spans the link gap');
   for (const row of gapRows) assert.ok(!row.valid, `the stride over the gap (${row.start_s}–${row.end_s} s) is rejected: ${row.reason}`);
 
   // Each stride is on screen first as a provisional row (src/streaming.rs:
   // 0.55 s after its closing event natively at 1.1 m/s), later replaced
-  // by its final, batch-identical row (3.4 s natively).
+  // by its final, batch-identical row once its decision cannot change
+  // (12.4 s natively: the detector's 11 s decision reach, the filter's
+  // 2.76 s settling and up to a 0.5 s final-pass interval, at most 14.3 s).
   const sortedMedian = (values) => {
     const sorted = [...values].sort((a, b) => a - b);
     return { median: sorted[Math.floor(sorted.length / 2)], worst: sorted.at(-1) };
@@ -145,7 +148,7 @@ test('open protocol over Bluetooth, two legs in real time: live strides, a dropp
     `live: stride on screen a median ${shown.median.toFixed(2)} s (worst ${shown.worst.toFixed(2)} s) after its closing event, ` +
       `final row ${final.median.toFixed(2)} s (worst ${final.worst.toFixed(2)} s)`,
   );
-  assert.ok(final.median < 4.5, `median latency of the final rows ${final.median} s`);
+  assert.ok(final.median < 14.0, `median latency of the final rows ${final.median} s`);
   assert.ok(shown.median < 1.0, `median latency to the first row of a stride ${shown.median} s`);
 
   // The export, analysed by the command line under the mountings found
