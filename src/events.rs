@@ -44,7 +44,7 @@
 //! Marpino data set (`tests/real_events.rs`: young and elderly cohorts, 35
 //! subjects, ≈200 events of each kind; pressure events at 20 % of each
 //! loading's local range), the raw HS minimum comes a median 4 ms before
-//! heel contact (detected − true: young −18 ms, elderly +4 ms; IQR 39 ms)
+//! heel contact (detected − true: young −18 ms, elderly +4 ms; IQR 38 ms)
 //! and the raw TO minimum 47 ms before toe off (young −40 ms, elderly
 //! −61 ms; IQR 40 ms) — the ω minimum
 //! falls in the fast toe unloading, before the toe leaves the ground. The

@@ -390,7 +390,7 @@ fn movingreality_hemiparetic_segmentation() {
                 strides.len(),
                 rejected.len()
             );
-            // Measured minimum: 33 valid of 86 (MR001's paretic left leg at
+            // Measured minimum: 34 valid of 86 (MR001's paretic left leg at
             // 0.4 m/s, whose heel strike often shows no ω minimum at all).
             if durations.len() < 30 {
                 too_few.push(format!("{name} {leg}: {} valid strides", durations.len()));
@@ -411,7 +411,7 @@ fn movingreality_hemiparetic_segmentation() {
         too_few.is_empty(),
         "fewer than 30 valid strides: {too_few:?}"
     );
-    // Measured: 5.4 % (245 of 4553), initiation strides included.
+    // Measured: 5.4 % (247 of 4570), initiation strides included.
     assert!(
         fraction <= 0.08,
         "rejected {:.1}% of strides",

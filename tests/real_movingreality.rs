@@ -44,7 +44,7 @@ fn trial_speed_agrees_with_the_belt() {
         let ba = bland_altman(&estimates, &belt).unwrap();
         println!("{leg}: {ba:?}");
         // Measured: bias +0.072 (left) / +0.062 (right) m/s, limits of
-        // agreement −0.071…+0.214 / −0.070…+0.194 m/s.
+        // agreement −0.073…+0.217 / −0.069…+0.194 m/s.
         assert!((0.0..0.10).contains(&ba.bias), "{leg}: bias {}", ba.bias);
         assert!(ba.upper_limit - ba.lower_limit < 0.32, "{leg}: {ba:?}");
     }

@@ -242,10 +242,10 @@ fn distance_walked_against_ten_metres() {
     // Measured with the product defaults (shank-axis bias, per-stride gyro
     // drift removal, gaps ≤ 0.1 s bridged): 65 of 66 recordings give a
     // distance (the one without ends 2 s after the walk with a drifting
-    // gyro), mean error −0.37 m, SD 0.49 m, %RMSE 6.1; left −0.48 m, right
-    // −0.27 m. With the thesis' choices (equal-axes bias, no drift removal)
-    // it was −0.11 ± 0.50 m: the 0.26 m difference is within what the
-    // unpublished sensor height moves (6.5 cm of distance per cm), so these
+    // gyro), mean error −0.38 m, SD 0.48 m, %RMSE 6.1; left −0.49 m, right
+    // −0.28 m. With the thesis' choices (equal-axes bias, no drift removal)
+    // it was −0.11 ± 0.50 m: the 0.27 m difference is within what the
+    // unpublished sensor height moves (6.4 cm of distance per cm), so these
     // recordings cannot choose between the two; the simulator can
     // (docs/accuracy.md).
     let available = trials.iter().filter(|t| t.distance_m.is_some()).count();
@@ -267,7 +267,7 @@ fn distance_walked_against_ten_metres() {
         );
     }
     // Healthy adults at a self-chosen pace walk at 1.0–1.4 m/s; these
-    // trials are slower (measured trial means 0.75–1.30 m/s, 0.99 m/s on
+    // trials are slower (measured trial means 0.71–1.27 m/s, 0.97 m/s on
     // average) but within the range of normal walking.
     assert!(
         (0.9..1.1).contains(&both.mean_speed_mps),
@@ -284,8 +284,8 @@ fn vendor_gyro_scale_for_comparison() {
     print_table("Vendor gyro scale (±1000 deg/s)", &trials);
     // With half the angular rate the shank turns half as far, the inverted
     // pendulum speed halves and so does the distance: measured mean error
-    // −4.88 m (distance ≈ 5.1 m), and 10 of 66 recordings lose a stride to
-    // a fitted misalignment beyond 20°.
+    // −4.82 m (distance ≈ 5.2 m), and 1 of 66 recordings loses a stride the
+    // model rejects as not a forward stride.
     let both = agreement(&trials, None);
     assert!(
         both.mean_error_m < -4.0,
@@ -297,7 +297,7 @@ fn vendor_gyro_scale_for_comparison() {
 #[test]
 fn sensitivity_to_the_sensor_to_ankle_distance() {
     // The placement was not published; the default is 0.25 m and the
-    // stance fit of docs/tenmeter.md puts the sensors at a median 0.22 m.
+    // stance fit of docs/tenmeter.md puts the sensors at a median 0.23 m.
     println!("\n| sensor-to-ankle (m) | n | mean error (m) | SD (m) | %RMSE |");
     println!("|---|---|---|---|---|");
     let mut mean_errors = Vec::new();
