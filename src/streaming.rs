@@ -70,7 +70,8 @@
 //! boundary, or the statistics of the short tail move a decision.
 //! Measured: at 1.1 m/s provisional strides come 0.55 s after their
 //! closing SV event (0.35 s of it is the gait's own SV to toe off; at
-//! 1.6 m/s 0.47 s, at 0.6 m/s 0.69 s) and all equalled batch; on the real
+//! 1.6 m/s 0.46 s, at 0.6 m/s 0.69 s; `provisional_latency_grows_as_walking_slows`)
+//! and all equalled batch; on the real
 //! treadmill recordings 0.54 s median, 97.9 % (2573 of 2628) equal to
 //! batch within 1e-6. The final report of a stride follows and supersedes
 //! it.
@@ -918,11 +919,7 @@ impl LegStream {
         let Some(newest_s) = self.raw.time_s.last().copied() else {
             return Ok(Vec::new());
         };
-        let reported_until = self
-            .finished
-            .back()
-            .map(|&(_, end)| end)
-            .max(self.provisional_end);
+        let reported_until = self.reported_until();
         // A stride closing now needs its own swing and the one before it
         // (for its first SV event), with their thresholds' reach.
         let grid_time = |index: usize| plan.grid.origin_s + index as f64 / plan.grid.rate_hz;
@@ -955,12 +952,7 @@ impl LegStream {
                 view_events.rejection,
                 Some(RejectReason::GaitInitiation | RejectReason::GaitTermination)
             );
-            let reported_until = self
-                .finished
-                .back()
-                .map(|&(_, end)| end)
-                .max(self.provisional_end);
-            if segment || reported_until.is_some_and(|until| end <= until) {
+            if segment || self.reported_until().is_some_and(|until| end <= until) {
                 continue;
             }
             out.push(FinishedStride {
@@ -977,6 +969,15 @@ impl LegStream {
             self.provisional_end = Some(end);
         }
         Ok(out)
+    }
+
+    /// Grid index of the end of the newest stride reported, final or
+    /// provisional.
+    fn reported_until(&self) -> Option<usize> {
+        self.finished
+            .back()
+            .map(|&(_, end)| end)
+            .max(self.provisional_end)
     }
 
     /// Drops what no later decision needs: raw samples from before the

@@ -33,7 +33,7 @@ const WALKWAY_M: f64 = 10.0;
 /// The mapping of `docs/tenmeter.md`, with the gyro count scale as a
 /// parameter: 2 (±2000 deg/s range, established) or 1 (the vendor's).
 /// Time is the row index, not the `sample` counter: the counter runs
-/// without a gap in 67 of the 68 files, and in `NO3_Shank-left_IMU_13` it
+/// without a gap in 65 of the 66 files, and in `NO3_Shank-left_IMU_13` it
 /// has a bit error (464 reads 208) that would stop the reader.
 fn mapping(gyro_scale: f64) -> ColumnMapping {
     let json = format!(

@@ -371,6 +371,38 @@ fn streamed_in_random_chunks_equals_batch() {
     }
 }
 
+/// How soon a provisional stride comes at slow, normal and brisk walking,
+/// fed sample by sample: after the closing SV event the shank must reach
+/// toe off and begin its swing, which takes longer the slower the walk.
+#[test]
+fn provisional_latency_grows_as_walking_slows() {
+    // Measured: 0.69 s median at 0.6 m/s, 0.55 s at 1.1 m/s, 0.46 s at
+    // 1.6 m/s; every provisional stride equal to its batch stride.
+    for (speed_mps, bound_s) in [(0.6, 0.72), (1.1, 0.58), (1.6, 0.5)] {
+        let config = SimulationConfig {
+            speed_mps,
+            ..realistic_walk(51, 20)
+        };
+        let streamed = check(
+            &recordings(&config, None),
+            StreamingOptions::default(),
+            1,
+            51,
+        );
+        let early = streamed.provisional;
+        let (median, worst) = median_and_worst(early.latencies_s);
+        eprintln!(
+            "{speed_mps} m/s: provisional {median:.2} s (worst {worst:.2} s), {} of {} equal to batch",
+            early.equal, early.count
+        );
+        assert!(
+            median < bound_s,
+            "{speed_mps} m/s: provisional median {median:.2} s"
+        );
+        assert_eq!(early.equal, early.count, "{speed_mps} m/s");
+    }
+}
+
 #[test]
 fn with_a_looser_settling_tolerance_strides_still_agree() {
     let streaming = StreamingOptions {
@@ -471,8 +503,9 @@ fn one_hour_session_keeps_memory_bounded() {
 }
 
 /// The first complete stride of a walk lies over a gap too long to bridge:
-/// the stream sees a rejected stride before any valid one, so the bout's
-/// median (and with it the initiation segment) comes only later.
+/// the initiation segment's length is the median stride time at that
+/// rejected stride, from the valid ones after it, so the stream must hold
+/// the initiation back until those are decided.
 #[test]
 fn a_walk_starting_with_a_rejected_stride_still_gets_its_initiation() {
     let mut legs = recordings(&realistic_walk(31, 20), None);

@@ -207,7 +207,6 @@ class Recording {
     this.nextSegment = nextSegment;
     this.legs = {};
     this.recording = false;
-    this.validCount = 0;
     /** Per leg, the end of the stride in "last stride", s. */
     this.lastShownEnd = {};
   }
@@ -276,8 +275,9 @@ class Recording {
   /**
    * Shows a stride of the streaming analysis. A provisional one (an early
    * report, src/streaming.rs) is shown at once in italics; the final report
-   * of the same stride replaces it a few seconds later, and every
-   * provisional row of the leg up to a final stride's end goes then.
+   * of the same stride replaces it once nothing later in the walk can
+   * change it (about 12 s later, or at Stop), and every provisional row of
+   * the leg up to a final stride's end goes then.
    */
   addStride({ leg, stride, provisional }) {
     const row = document.createElement('tr');
@@ -285,7 +285,7 @@ class Recording {
     row.className = [stride.valid ? 'valid' : 'rejected', spansGap ? 'gap' : '', provisional ? 'provisional' : '']
       .join(' ')
       .trim();
-    if (provisional) row.title = 'provisional: confirmed by the settled analysis a few seconds later';
+    if (provisional) row.title = 'provisional: confirmed by the settled analysis about 12 s later, or at Stop';
     row.dataset.leg = leg;
     row.dataset.start = stride.start_s;
     row.dataset.end = stride.end_s;
@@ -322,12 +322,11 @@ class Recording {
     // Final rows go before the early ones still waiting (newer strides).
     const tbody = $('#strides tbody');
     tbody.insertBefore(row, provisional ? null : tbody.querySelector('tr.provisional'));
-    if (stride.valid && !provisional) {
-      this.validCount += 1;
-      $('[data-field="valid-count"]').textContent = this.validCount;
-    }
+    // Valid strides on screen, early reports included: a final row
+    // replaces its early one, so none counts twice.
+    $('[data-field="valid-count"]').textContent = tbody.querySelectorAll('tr.valid').length;
     // The newest stride, early report or final: a final report of an older
-    // stride (it comes some three strides later) does not take its place.
+    // stride (it comes some ten strides later) does not take its place.
     if (stride.valid && stride.end_s >= (this.lastShownEnd[leg] ?? -Infinity)) {
       this.lastShownEnd[leg] = stride.end_s;
       $(`[data-field="${leg}-last"]`).textContent = `${formatNumber(stride.speed_mps, 2)} m/s · ${formatNumber(stride.stride_length_m, 2)} m`;
@@ -345,6 +344,7 @@ class Recording {
     // The session's end settled every stride: early reports left over had
     // no final counterpart (the settled filters moved a boundary).
     for (const early of document.querySelectorAll('#strides tbody tr.provisional')) early.remove();
+    $('[data-field="valid-count"]').textContent = document.querySelectorAll('#strides tbody tr.valid').length;
     this.showMountingSpecs(batch_options.mounting);
     const protocol = {
       stopwatch_s: $('#protocol').value === 'tenmwt' ? stopwatch.elapsed_s : null,

@@ -121,6 +121,10 @@ test('open protocol over Bluetooth, two legs in real time: live strides, a dropp
   // Let the last strides come out of the stream before stopping.
   await page.waitForTimeout(4000);
   const live = await rows(page);
+  // The count beside the table counts each valid stride on screen once,
+  // early or final.
+  const validCount = Number(await page.textContent('[data-field=valid-count]'));
+  assert.equal(validCount, live.filter((row) => row.valid).length, 'valid strides counted');
   const frames = await page.evaluate(() => window.__frames);
   console.log(`live view at 4× CPU throttling: ${frames.count} frames, ${frames.late} later than 50 ms, ${frames.longTasks} long tasks`);
   await page.click('#stop');
