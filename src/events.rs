@@ -33,8 +33,8 @@
 //! bout's strides around it (the last 30 s and the next 3 s) is rejected;
 //! these local statistics, rather than the whole recording's, let the live
 //! analysis decide each stride as batch does ([`crate::streaming`]) and
-//! follow a walk whose pace changes. When the bout's first swing begins within one median stride
-//! of the recording's start, the walk was already under way (a treadmill
+//! follow a walk whose pace changes. When the bout's first swing begins
+//! within one median stride of the recording's start, the walk was already under way (a treadmill
 //! recording started mid-walk) and the recording simply starts at its first
 //! SV event; likewise at the end. Strides whose events are ambiguous are
 //! rejected with a reason instead of carrying numbers that look valid.
@@ -1295,6 +1295,43 @@ mod tests {
             .unwrap()
             .to_string()
             .contains("100% longer"));
+    }
+
+    #[test]
+    fn the_median_stride_time_follows_a_change_of_pace() {
+        // 40 strides of 1.1 s, a moment's pause, then 35 of 1.7 s: one bout.
+        let slow = Gait {
+            stride_s: 1.7,
+            to_s: 0.45,
+            ..NORMAL
+        };
+        let mut omega = walk(NORMAL, 3.0, 40, 48.5).omega_rps;
+        omega.extend(walk(slow, 1.5, 35, 1.5 + 36.0 * slow.stride_s + 2.0).omega_rps);
+        let sig = signals(omega);
+        let slow_valid = |params: &EventParams| {
+            let strides = detect_strides(&sig, params).unwrap();
+            valid(&strides)
+                .iter()
+                .filter(|s| (s.duration_s() - slow.stride_s).abs() < 0.05)
+                .count()
+        };
+        // The whole walk's median (1.1 s) would reject every slow stride
+        // (55 % longer); the last 30 s accept them once they outnumber the
+        // fast ones there.
+        let whole_walk = EventParams {
+            statistics_window_s: 1e4,
+            stride_time_history_s: 1e4,
+            ..EventParams::default()
+        };
+        assert_eq!(slow_valid(&whole_walk), 0);
+        // At the k-th slow stride the median turns once the slow strides
+        // (1.7·k + 3 s of them) outnumber the fast ones (the other
+        // 30 − 1.7·k s), near k = 10 (measured: 26 of 35 accepted).
+        let accepted = slow_valid(&EventParams::default());
+        assert!(
+            (24..=28).contains(&accepted),
+            "{accepted} slow strides valid"
+        );
     }
 
     #[test]
