@@ -592,8 +592,8 @@ fn find_swings(w: &[f64], sample_rate_hz: f64, continues: bool, p: &EventParams)
     let reach = (p.statistics_window_s * sample_rate_hz).round() as usize;
     for lobe in &mut lobes {
         let centre = lobe.first_peak();
-        let from = candidates.partition_point(|&i| i + reach < centre);
-        let to = candidates.partition_point(|&i| i <= centre + reach);
+        let from = candidates.partition_point(|&i| i.saturating_add(reach) < centre);
+        let to = candidates.partition_point(|&i| i <= centre.saturating_add(reach));
         let around: Vec<f64> = candidates[from..to].iter().map(|&i| w[i]).collect();
         let typical = median(&around).unwrap_or(0.0);
         let threshold = p.swing_peak_floor_rps.max(p.swing_peak_relative * typical);
@@ -837,7 +837,8 @@ impl Detector<'_> {
                 let around: Vec<f64> = valid
                     .iter()
                     .filter(|other| {
-                        other.end + history >= stride.end && other.end <= stride.end + reach
+                        other.end.saturating_add(history) >= stride.end
+                            && other.end <= stride.end.saturating_add(reach)
                     })
                     .map(|other| self.duration_s(other))
                     .collect();
@@ -1324,6 +1325,13 @@ mod tests {
             ..EventParams::default()
         };
         assert_eq!(slow_valid(&whole_walk), 0);
+        // Any finite reach is accepted, however large, without overflow.
+        let unbounded = EventParams {
+            statistics_window_s: 1e300,
+            stride_time_history_s: 1e300,
+            ..EventParams::default()
+        };
+        assert_eq!(slow_valid(&unbounded), 0);
         // At the k-th slow stride the median turns once the slow strides
         // (1.7·k + 3 s of them) outnumber the fast ones (the other
         // 30 − 1.7·k s), near k = 10 (measured: 26 of 35 accepted).

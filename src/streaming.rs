@@ -703,7 +703,7 @@ impl LegStream {
             stride_history: samples(params.stride_time_history_s),
             threshold_reach: samples(threshold_reach_s),
             max_stride: samples(params.max_stride_s),
-            max_window: 2 * margin + samples(max_window_s),
+            max_window: samples(max_window_s).saturating_add(2 * margin),
         });
         Ok(true)
     }
@@ -923,12 +923,12 @@ impl LegStream {
         // A stride closing now needs its own swing and the one before it
         // (for its first SV event), with their thresholds' reach.
         let grid_time = |index: usize| plan.grid.origin_s + index as f64 / plan.grid.rate_hz;
-        let reach = plan.pre_roll + plan.threshold_reach;
+        let reach = plan.pre_roll.saturating_add(plan.threshold_reach);
         let from_reported = reported_until.map_or(f64::NEG_INFINITY, |end| {
-            grid_time(end.saturating_sub(plan.max_stride + reach))
+            grid_time(end.saturating_sub(plan.max_stride.saturating_add(reach)))
         });
         let rate = plan.grid.rate_hz;
-        let from_newest = newest_s - (3 * plan.max_stride + reach) as f64 / rate;
+        let from_newest = newest_s - (3.0 * plan.max_stride as f64 + reach as f64) / rate;
         let Some(window) = self.prepare(plan, options, params, from_reported.max(from_newest))?
         else {
             return Ok(Vec::new());
@@ -991,7 +991,7 @@ impl LegStream {
             let needed = self
                 .finished
                 .iter()
-                .position(|&(_, end)| end + plan.stride_history >= last_end)
+                .position(|&(_, end)| end.saturating_add(plan.stride_history) >= last_end)
                 .unwrap_or(0);
             let kept = needed.saturating_sub(1);
             self.finished.drain(..kept);
@@ -999,7 +999,7 @@ impl LegStream {
         });
         let keep_from = reach_start
             .map_or(0, |start| {
-                start.saturating_sub(plan.threshold_reach + plan.pre_roll)
+                start.saturating_sub(plan.threshold_reach.saturating_add(plan.pre_roll))
             })
             .max(newest_index.saturating_sub(plan.max_window));
         self.trim_before(plan.grid.origin_s + keep_from as f64 / plan.grid.rate_hz);
@@ -1086,6 +1086,28 @@ mod tests {
         live.push(Leg::Left, &[sample(0.02)]).unwrap();
         assert_eq!(live.buffered_samples(Leg::Left).0, 3);
         assert_eq!(live.buffered_samples(Leg::Right).0, 0);
+    }
+
+    #[test]
+    fn huge_statistics_reaches_do_not_overflow() {
+        let mut options = AnalysisOptions::default();
+        options.events.statistics_window_s = 1e300;
+        options.events.stride_time_history_s = 1e300;
+        let mut live = StreamingAnalyzer::new(options, StreamingOptions::default()).unwrap();
+        let sim = simulate(&SimulationConfig::ideal(1.1)).unwrap();
+        let mut strides = Vec::new();
+        for chunk in ImuSample::from_recording(&sim.left).chunks(25) {
+            strides.extend(live.push(Leg::Left, chunk).unwrap());
+        }
+        strides.extend(live.finish().unwrap());
+        // Nothing is final before the end (the reach never passes), then all is.
+        assert!(
+            strides
+                .iter()
+                .filter(|s| !s.provisional && s.result.valid)
+                .count()
+                >= 20
+        );
     }
 
     #[test]
