@@ -4,6 +4,7 @@
 // model (thesis Fig. 5.2/5.5). Only data shaping happens here.
 
 import uPlot from './vendor/uPlot.esm.js';
+import { mergeIndices, minMaxIndices } from './decimate.js';
 
 /** Okabe–Ito colours: distinguishable with the common colour-vision deficiencies. */
 export const LEG_COLORS = { left: '#0072B2', right: '#D55E00' };
@@ -33,16 +34,6 @@ function sampleIndex(trace, time_s) {
   return Number.isFinite(time_s) && index >= 0 && index < trace.omega_dps.length ? index : -1;
 }
 
-/** A sparse series: ω at the given event times, null elsewhere. */
-function eventSeries(trace, times) {
-  const values = new Array(trace.omega_dps.length).fill(null);
-  for (const time of times) {
-    const index = sampleIndex(trace, time);
-    if (index >= 0) values[index] = trace.omega_dps[index];
-  }
-  return values;
-}
-
 const markerSeries = (label, color) => ({
   label,
   stroke: color,
@@ -60,18 +51,36 @@ const markerSeries = (label, color) => ({
  * @param {object} legResult conventions §4 leg object
  */
 export function omegaChart(container, leg, trace, legResult) {
-  const n = trace.omega_dps.length;
-  const time = Float64Array.from({ length: n }, (_, k) => trace.t0_s + k / trace.sample_rate_hz);
+  const { omega_dps: omega, t0_s, sample_rate_hz } = trace;
+  const n = omega.length;
+  const timeAt = (k) => t0_s + k / sample_rate_hz;
   const strides = legResult.strides;
   const verticals = [...new Set(strides.flatMap((s) => [s.start_s, s.end_s]))];
   const rejected = strides.filter((s) => !s.valid);
-  const data = [
-    time,
-    trace.omega_dps,
-    eventSeries(trace, strides.map((s) => s.toe_off_s)),
-    eventSeries(trace, strides.map((s) => s.heel_strike_s)),
-    eventSeries(trace, verticals),
-  ];
+  // The events' samples are drawn at every zoom, so that no marker is lost.
+  const events = [strides.map((s) => s.toe_off_s), strides.map((s) => s.heel_strike_s), verticals].map(
+    (times) => new Set(times.map((time) => sampleIndex(trace, time)).filter((k) => k >= 0)),
+  );
+  const eventIndices = [...new Set(events.flatMap((set) => [...set]))].sort((a, b) => a - b);
+  // Samples first..last − 1 reduced to the plot's pixel columns
+  // (decimate.js), with the events among them and the trace's two ends (so
+  // that resetting the zoom returns to the whole trace).
+  const dataFor = (first, last, columns) => {
+    const shown = eventIndices.filter((k) => k >= first && k < last);
+    const ends = n > 0 ? [0, n - 1] : [];
+    const indices = mergeIndices(mergeIndices(minMaxIndices(omega, first, last, columns), shown), ends);
+    // How many samples are drawn, and of which span: for a test to see the
+    // decimation and the zoom at work.
+    Object.assign(container.dataset, { samplesDrawn: indices.length, samplesFrom: first, samplesTo: last });
+    return [
+      indices.map(timeAt),
+      // A missing sample breaks the line (uPlot draws null as a gap).
+      indices.map((k) => (Number.isNaN(omega[k]) ? null : omega[k])),
+      ...events.map((set) => indices.map((k) => (set.has(k) ? omega[k] : null))),
+    ];
+  };
+  const columns = (width) => Math.max(1, Math.round(width));
+  let redrawing = false;
   return responsiveChart(
     container,
     {
@@ -86,6 +95,25 @@ export function omegaChart(container, leg, trace, legResult) {
         markerSeries('shank vertical', EVENT_COLORS.vertical),
       ],
       hooks: {
+        // A zoom redraws the visible samples at full resolution, down to
+        // every sample.
+        setScale: [
+          (u, key) => {
+            if (key !== 'x' || redrawing || n === 0) return;
+            const { min, max } = u.scales.x;
+            const first = Math.min(n, Math.max(0, Math.floor((min - t0_s) * sample_rate_hz) - 1));
+            const last = Math.min(n, Math.max(first, Math.ceil((max - t0_s) * sample_rate_hz) + 2));
+            // After this draw: new data resets the scale to its extent (the
+            // whole trace, whose ends it holds), then the zoom is set again,
+            // which finds the visible samples in the new data.
+            requestAnimationFrame(() => {
+              redrawing = true;
+              u.setData(dataFor(first, last, columns(u.bbox.width / uPlot.pxRatio)));
+              u.setScale('x', { min, max });
+              redrawing = false;
+            });
+          },
+        ],
         drawClear: [
           (u) => {
             const { ctx, bbox } = u;
@@ -101,7 +129,7 @@ export function omegaChart(container, leg, trace, legResult) {
         ],
       },
     },
-    data,
+    dataFor(0, n, columns(container.clientWidth)),
   );
 }
 

@@ -12,7 +12,7 @@
 // in use on the visit that found it.
 
 /** Bump with every release that changes a file below. */
-const CACHE = 'shankgait-v3';
+const CACHE = 'shankgait-v4';
 
 /** Everything the app needs offline, relative to this worker's scope. */
 const APP_FILES = [
@@ -37,6 +37,7 @@ const APP_FILES = [
   'pkg/element.js',
   'pkg/element.css',
   'pkg/charts.js',
+  'pkg/decimate.js',
   'pkg/dom.js',
   'pkg/options-form.js',
   'pkg/progress.js',

@@ -215,6 +215,61 @@ test('a dead sensor on one leg is said so, and the other leg is still shown', as
   await page.close();
 });
 
+test('the ω plot draws a long trace from its pixel columns, and a zoom draws every sample of the visible part', async () => {
+  const page = await openApp();
+  await analyzer(page, '[data-role=example]').click();
+  const chart = analyzer(page, '[data-chart=omega-left]');
+  const over = chart.locator('.u-over');
+  await over.waitFor();
+  await over.scrollIntoViewIfNeeded();
+  const drawn = async () => {
+    const { samplesDrawn, samplesFrom, samplesTo } = await chart.evaluate((box) => ({ ...box.dataset }));
+    return { count: Number(samplesDrawn), from: Number(samplesFrom), to: Number(samplesTo) };
+  };
+  // Canvas columns in which the left leg's line is drawn.
+  const lineColumns = () =>
+    chart.evaluate((element) => {
+      const canvas = element.querySelector('canvas');
+      const pixels = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+      const columns = new Set();
+      for (let i = 0; i < pixels.length; i += 4) {
+        const [r, g, b] = [pixels[i], pixels[i + 1], pixels[i + 2]];
+        if (r < 40 && Math.abs(g - 114) < 40 && Math.abs(b - 178) < 40) columns.add((i / 4) % canvas.width);
+      }
+      return columns.size;
+    });
+  const frame = () => page.evaluate(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
+  const box = await over.boundingBox();
+  const whole = await drawn();
+  const wholeLine = await lineColumns();
+  // The example walk's 3 047 samples, two per pixel column at most (plus
+  // the events, which are always drawn).
+  assert.equal(whole.from, 0);
+  assert.ok(whole.to > 3000 && whole.count < whole.to, `${whole.count} of ${whole.to} samples drawn`);
+  assert.ok(whole.count <= 2 * Math.ceil(box.width) + 300, `${whole.count} samples for ${box.width} px`);
+  // Drag over a sixth of the plot: every sample of that part is drawn.
+  await page.mouse.move(box.x + box.width * 0.3, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.47, box.y + box.height / 2, { steps: 10 });
+  await page.mouse.up();
+  await page.waitForFunction((element) => Number(element.dataset.samplesFrom) > 0, await chart.elementHandle());
+  const zoomed = await drawn();
+  const span = zoomed.to - zoomed.from;
+  assert.ok(span > 300 && span < 1000, `zoomed to samples ${zoomed.from}–${zoomed.to}`);
+  assert.ok(zoomed.count >= span, `${zoomed.count} samples drawn for the ${span} visible`);
+  // And drawn: the walk's line crosses the zoomed plot from edge to edge.
+  await frame();
+  const zoomedLine = await lineColumns();
+  assert.ok(zoomedLine > 0.9 * box.width, `line in ${zoomedLine} of ${box.width} columns`);
+  // Resetting the zoom (double click) draws the whole trace as before.
+  await page.mouse.dblclick(box.x + box.width / 2, box.y + box.height / 2);
+  await page.waitForFunction((element) => Number(element.dataset.samplesFrom) === 0, await chart.elementHandle());
+  assert.deepEqual(await drawn(), whole);
+  await frame();
+  assert.equal(await lineColumns(), wholeLine);
+  await page.close();
+});
+
 test('the app reloads and analyses the example with the network cut (service worker)', async () => {
   const page = await openApp();
   await page.locator('#offline-status', { hasText: 'Ready offline' }).waitFor();

@@ -10,6 +10,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { after, before, test } from 'node:test';
 import { hourlyWalking } from '../../pkg/aggregate.js';
+import { mergeIndices, minMaxIndices } from '../../pkg/decimate.js';
 import { OUTCOME_COLUMNS, boutCsv, dayCsv, formatOutcome } from '../../pkg/report.js';
 import { ROOT, startBrowser, startServer } from './harness.mjs';
 
@@ -48,6 +49,33 @@ async function pageWithFixture(path = 'embed-example.html') {
 }
 
 const analyzer = (page, selector) => page.locator(`shank-gait-analyzer ${selector}`);
+
+test('a long trace is drawn from the extremes of each pixel column: every peak kept, a gap still breaks the line', () => {
+  const n = 360_000;
+  const values = Float32Array.from({ length: n }, (_, k) => Math.sin(k / 50));
+  values[123_457] = 9; // a one-sample spike
+  values[200_001] = -9;
+  const columns = 1000;
+  const kept = minMaxIndices(values, 0, n, columns);
+  assert.ok(kept.length <= 2 * columns + 2, `${kept.length} samples kept`);
+  assert.ok(kept.every((k, i) => i === 0 || k > kept[i - 1]), 'ascending, no repeats');
+  assert.equal(kept[0], 0);
+  assert.equal(kept.at(-1), n - 1);
+  assert.ok(kept.includes(123_457) && kept.includes(200_001), 'both spikes kept');
+  // The drawn line reaches each column's extremes.
+  for (let column = 0; column < columns; column += 97) {
+    const [start, end] = [Math.floor((column * n) / columns), Math.floor(((column + 1) * n) / columns)];
+    const inColumn = kept.filter((k) => k >= start && k < end).map((k) => values[k]);
+    const slice = values.subarray(start, end);
+    assert.equal(Math.max(...inColumn), Math.max(...slice));
+    assert.equal(Math.min(...inColumn), Math.min(...slice));
+  }
+  // Zoomed to few samples, every sample is drawn.
+  assert.deepEqual(minMaxIndices(values, 10, 30, 10), Array.from({ length: 20 }, (_, k) => 10 + k));
+  values.fill(Number.NaN, 50_000, 50_100);
+  assert.ok(minMaxIndices(values, 0, n, columns).some((k) => Number.isNaN(values[k])), 'a missing run keeps a missing sample');
+  assert.deepEqual(mergeIndices([0, 4, 9], [2, 4, 12]), [0, 2, 4, 9, 12]);
+});
 
 test('headline numbers, ambulation and the per-leg table come from the result', async () => {
   const page = await pageWithFixture();
