@@ -18,7 +18,7 @@
 // Events (bubbling, composed):
 //   shankgait-result  detail: {result}   after every successful analysis
 //   shankgait-error   detail: {message}  when a file cannot be read or analysed
-// Properties: `result` (the last result shown), `inUse` (files picked or a
+// Properties: `result` (the last result shown), `inUse` (an analysis running, files picked or a
 // result shown, so the host page should not reload on its own).
 
 import { ShankGait } from './index.js';
@@ -187,9 +187,13 @@ export class ShankGaitAnalyzer extends HTMLElement {
     this.resultOptions = null;
   }
 
-  /** True once a file is picked or a result shown: replacing the page now would lose the person's work. */
+  /**
+   * True while an analysis runs, or once a file is picked or a result shown:
+   * replacing the page now would lose the person's work (an example day
+   * being analysed has no file, yet reloading would throw it away).
+   */
   get inUse() {
-    return this.files.length > 0 || this.result != null;
+    return this.cancelAnalysis != null || this.files.length > 0 || this.result != null;
   }
 
   $(role) {

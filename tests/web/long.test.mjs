@@ -230,6 +230,10 @@ test('“Try an example day” simulates and analyses free living in the core an
   const { page } = await openApp();
   await page.evaluate((h) => document.querySelector('shank-gait-analyzer').setAttribute('example-day', String(h)), hours);
   await analyzer(page, '[data-role=example-day]').click();
+  // A running example day is work in progress although no file is picked:
+  // the page must not reload itself for an app update meanwhile (www/app.js).
+  await analyzer(page, '[data-role=progress]:not([hidden])').waitFor();
+  assert.equal(await page.evaluate(() => document.querySelector('shank-gait-analyzer').inUse), true);
   await analyzer(page, '[data-role=results]:not([hidden])').waitFor({ timeout: 300_000 });
   const result = await page.evaluate(() => document.querySelector('shank-gait-analyzer').result);
   for (const leg of ['left', 'right']) {
