@@ -16,7 +16,8 @@
 //                one click away, with nothing stored or downloaded.
 //   worker   URL of worker.js, when it is not served beside this module.
 // Events (bubbling, composed):
-//   shankgait-result  detail: {result}   after every successful analysis
+//   shankgait-result  detail: {result, visitSummary}   after every successful analysis;
+//                     visitSummary is what a patient's visit keeps of it (null without a valid stride)
 //   shankgait-error   detail: {message}  when a file cannot be read or analysed
 // Properties: `result` (the last result shown), `inUse` (an analysis running, files picked or a
 // result shown, so the host page should not reload on its own).
@@ -30,7 +31,6 @@ import { formatBytes, formatClock, formatProgress } from './progress.js';
 import { getPath, labelFor, numericLeaves, setPath } from './options-form.js';
 import {
   AMBULATION_LABELS,
-  MEANINGFUL_SPEED_CHANGE_MPS,
   STRIDE_COLUMNS,
   SUMMARY_DECIMALS,
   formatNumber,
@@ -111,7 +111,7 @@ const TEMPLATE = `
     </div>
   </header>
   <div class="headline" data-role="headline"></div>
-  <p class="mcid">A change in walking speed of about ${MEANINGFUL_SPEED_CHANGE_MPS} m/s between visits is clinically meaningful (thesis 4.4).</p>
+  <p class="mcid" data-role="mcid"></p>
   <div class="card">
     <h3>Per leg</h3>
     <table class="legs" data-role="legs"></table>
@@ -170,6 +170,14 @@ function devicePreview(device) {
   if (device.metadata) found.append(element('li', { class: 'hint' }, `Metadata: ${decodeURIComponent(device.metadata.replace(/\+/g, ' '))}`));
   box.append(found);
   return box;
+}
+
+/** What a change in walking speed between visits means after stroke, from the core's thresholds (src/longitudinal.rs). */
+function mcidSentence({ mcid_mps, mdc_bands }) {
+  const mdcs = mdc_bands.map((band) => band.mdc_mps);
+  const speed = (mps) => mps.toFixed(2);
+  return `After stroke, a change in walking speed of ${speed(mcid_mps)} m/s or more between visits is clinically important (Tilson et al. 2010); `
+    + `a change below ${speed(Math.min(...mdcs))}–${speed(Math.max(...mdcs))} m/s, depending on the speed, may be day-to-day variation (Lewek & Sykes 2019).`;
 }
 
 export class ShankGaitAnalyzer extends HTMLElement {
@@ -266,8 +274,9 @@ export class ShankGaitAnalyzer extends HTMLElement {
 
   async loadDefaults() {
     try {
-      const { options, models, biases } = await this.gait.defaults();
+      const { options, models, biases, thresholds } = await this.gait.defaults();
       this.defaults = options;
+      this.$('mcid').textContent = mcidSentence(thresholds);
       const select = this.$('models');
       for (const model of models) select.append(element('option', { value: model }, model));
       const biasSelect = this.$('biases');
@@ -515,7 +524,7 @@ export class ShankGaitAnalyzer extends HTMLElement {
       progress.hidden = false;
       this.cancelAnalysis = cancel;
       this.setAttribute('aria-busy', 'true');
-      const { result, traces } = await run({
+      const { result, traces, visitSummary } = await run({
         signal: cancel.signal,
         onProgress: (step) => this.showProgress(step),
         onPartial: ({ days }) => renderPartialDays(partial, days),
@@ -524,7 +533,7 @@ export class ShankGaitAnalyzer extends HTMLElement {
       this.resultOptions = options;
       this.stridesShown = STRIDE_ROWS_AT_FIRST;
       this.renderResults(result, traces);
-      this.dispatchEvent(new CustomEvent('shankgait-result', { detail: { result }, bubbles: true, composed: true }));
+      this.dispatchEvent(new CustomEvent('shankgait-result', { detail: { result, visitSummary }, bubbles: true, composed: true }));
     } catch (error) {
       if (cancel.signal.aborted) this.showStatus('Analysis cancelled. The worker was stopped and its memory freed; the page is ready for another analysis.');
       else this.showError(error.message);

@@ -33,8 +33,9 @@ export function isFreeLiving(result, traces) {
 
 /**
  * Width of a bin of the stride-velocity distribution, m/s: well under the
- * 0.14 m/s change in walking speed that is clinically meaningful (thesis
- * 4.4), so a change that matters moves the peak by about three bins, and
+ * 0.16 m/s change in walking speed that is clinically important after
+ * stroke (src/longitudinal.rs), so a change that matters moves the peak by
+ * about three bins, and
  * wide enough that a day's few thousand strides fill each bin near the peak.
  */
 const VELOCITY_BIN_MPS = 0.05;

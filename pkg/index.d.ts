@@ -155,7 +155,7 @@ export interface LegSummary {
   swing_pct: number | null;
   ssr: number | null;
   /** Clinical reading of the speed (thesis 4.4). */
-  ambulation: 'household' | 'limited-community' | 'community' | null;
+  ambulation: AmbulationCategory | null;
 }
 
 export interface LegResult {
@@ -265,12 +265,79 @@ export interface VelocityProfile {
   vy_mps: Float64Array;
 }
 
+/** Speed-based ambulation category (thesis 4.4, Schmid et al. 2007). */
+export type AmbulationCategory = 'household' | 'limited-community' | 'community';
+
+/** Mean, between-stride SD and count of one metric over a visit's valid strides. */
+export interface Spread { mean: number | null; sd: number | null; n: number }
+
+export interface LegVisit {
+  speed_mps: Spread;
+  stride_length_m: Spread;
+  stride_time_s: Spread;
+  ssr: Spread;
+  cadence_steps_per_min: number | null;
+  real_world: { stride_velocity_p95_mps: number | null; stride_velocity_median_mps: number | null; walking_time_s: number; stride_count: number } | null;
+}
+
+/** What a patient's visit keeps of an analysis (src/longitudinal.rs `VisitSummary`). */
+export interface VisitSummary {
+  summary_version: number;
+  left: LegVisit | null;
+  right: LegVisit | null;
+  /** Over the valid strides of both legs. */
+  speed_mps: Spread;
+  slr: number | null;
+  slr_se: number | null;
+  paretic: LegName | null;
+}
+
+export interface Visit { id: string; date: string; test: string; summary: VisitSummary }
+
+export type SpeedVerdict =
+  | 'improved-beyond-mcid' | 'improved-category' | 'improved-beyond-mdc' | 'no-detectable-change'
+  | 'declined-beyond-mdc' | 'declined-category' | 'declined-beyond-mcid';
+
+export interface Comparison {
+  from_visit: string; to_visit: string; from_date: string; to_date: string; test: string;
+  speed: {
+    from_mps: number; to_mps: number; delta_mps: number; mdc_mps: number; mcid_mps: number;
+    from_category: AmbulationCategory; to_category: AmbulationCategory;
+    verdict: SpeedVerdict; clinically_meaningful: boolean; words: string; sources: string[];
+  } | null;
+  /** `detectable`: beyond the stride-to-stride variation; null without a spread (SV95C). */
+  metrics: { metric: string; label: string; unit: string; from: number; to: number; delta: number; detectable: boolean | null; words: string }[];
+}
+
+export interface Trend {
+  population: 'stroke';
+  thresholds: SpeedThresholds;
+  sources: { key: string; citation: string }[];
+  series: { metric: string; label: string; unit: string;
+            points: { visit_id: string; date: string; test: string; value: number; sd: number | null; se: number | null }[] }[];
+  since_previous: Comparison | null;
+  since_first: Comparison | null;
+}
+
+/** Thresholds of change in walking speed of one population, with the keys of their sources. */
+export interface SpeedThresholds {
+  /** Minimal clinically important difference, m/s. */
+  mcid_mps: number;
+  mcid_source: string;
+  /** Minimal detectable change (MDC95) for baseline speeds below `below_mps` (null: all above), in increasing speed. */
+  mdc_bands: { below_mps: number | null; mdc_mps: number }[];
+  mdc_source: string;
+  category_source: string;
+}
+
 export class ShankGait {
   constructor(options?: { workerUrl?: string | URL });
   defaults(): Promise<{
     options: Required<Pick<AnalysisOptions, 'sensor_to_ankle_m' | 'model' | 'bias'>> & AnalysisOptions;
     models: ErrorModel[];
     biases: BiasHypothesis[];
+    /** Published thresholds of change in walking speed after stroke (src/longitudinal.rs). */
+    thresholds: SpeedThresholds;
   }>;
   /** The core's one-line description of a manual mounting; rejects with its message when invalid. */
   describeMounting(spec: string): Promise<string>;
@@ -285,7 +352,7 @@ export class ShankGait {
     inputs: Inputs,
     options?: AnalysisOptions,
     control?: AnalyzeControl,
-  ): Promise<{ result: AnalysisResult; traces: Partial<Record<LegName, OmegaTrace>> }>;
+  ): Promise<{ result: AnalysisResult; traces: Partial<Record<LegName, OmegaTrace>>; visitSummary: VisitSummary | null }>;
   /**
    * Simulate `hours` (1–168) of free living — two shanks at 100 Hz from
    * 2026-03-02 08:00, realistic sensor errors — and analyse it as it is
@@ -295,9 +362,11 @@ export class ShankGait {
     hours: number,
     options?: AnalysisOptions,
     control?: Omit<AnalyzeControl, 'transfer'>,
-  ): Promise<{ result: AnalysisResult; traces: Partial<Record<LegName, OmegaTrace>> }>;
+  ): Promise<{ result: AnalysisResult; traces: Partial<Record<LegName, OmegaTrace>>; visitSummary: VisitSummary | null }>;
   /** Rejects for a recording analysed in blocks (no profiles are kept). */
   velocityProfiles(leg: LegName, stride: number): Promise<VelocityProfile[]>;
+  /** A patient's visits over time, compared in the core (docs/change-over-time.md). */
+  compareVisits(visits: Visit[], population?: 'stroke'): Promise<Trend>;
   terminate(): void;
 }
 

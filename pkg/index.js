@@ -51,7 +51,7 @@ export class ShankGait extends WorkerClient {
   /**
    * The core's default options and the names of the error models and of
    * the bias hypotheses (`options.bias`).
-   * @returns {Promise<{options: object, models: string[], biases: string[]}>}
+   * @returns {Promise<{options: object, models: string[], biases: string[], thresholds: object}>}
    */
   defaults() {
     return this.request({ op: 'defaults' });
@@ -99,7 +99,8 @@ export class ShankGait extends WorkerClient {
    *   `transfer: true` hands ArrayBuffers to the worker instead of copying
    *   them (they become unusable to the caller); Files and Blobs are never
    *   copied.
-   * @returns {Promise<{result: object, traces: object}>}
+   * @returns {Promise<{result: object, traces: object, visitSummary: object|null}>}
+   *   `visitSummary`: what a patient's visit keeps of it (null without a valid stride).
    */
   analyze(inputs, options = {}, { onProgress, onPartial, signal, transfer: transferBuffers = false } = {}) {
     const transfer = [];
@@ -118,10 +119,22 @@ export class ShankGait extends WorkerClient {
    * @param {object} [options] AnalysisOptions.
    * @param {{onProgress?: (p: object) => void, onPartial?: (p: {days: object}) => void,
    *   signal?: AbortSignal}} [control] as for `analyze`.
-   * @returns {Promise<{result: object, traces: object}>}
+   * @returns {Promise<{result: object, traces: object, visitSummary: object|null}>}
    */
   analyzeExample(hours, options = {}, { onProgress, onPartial, signal } = {}) {
     return this.request({ op: 'example', hours, options }, { onProgress, onPartial, signal });
+  }
+
+  /**
+   * A patient's visits over time, compared in the core (src/longitudinal.rs):
+   * a series per metric, and the latest visit against the previous and the
+   * first of its test with walking speed judged against the MDC and MCID.
+   * @param {{id: string, date: string, test: string, summary: object}[]} visits
+   *   `summary` as `analyze` returned it as `visitSummary`.
+   * @param {'stroke'} [population]
+   */
+  compareVisits(visits, population = 'stroke') {
+    return this.request({ op: 'compareVisits', visits, population });
   }
 
   /**

@@ -31,8 +31,6 @@ export const SUMMARY_DECIMALS = {
   distance_m: 2,
 };
 
-/** Change in walking speed associated with real functional gain (thesis 4.4, refs 35–36), m/s. */
-export const MEANINGFUL_SPEED_CHANGE_MPS = 0.14;
 
 /** What each ambulation category means for the person (thesis 4.4, Schmid et al.). */
 export const AMBULATION_LABELS = {

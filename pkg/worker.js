@@ -283,11 +283,30 @@ async function analyzeStreamed(files, options, reply) {
   }
 }
 
+/**
+ * What a patient's visit keeps of the analysis (src/longitudinal.rs), or
+ * null when it has no valid stride and so nothing to keep.
+ */
+function visitSummaryOf(analysis) {
+  try {
+    return analysis.visitSummary();
+  } catch {
+    return null;
+  }
+}
+
 async function handle(request, reply) {
   await ready;
   switch (request.op) {
     case 'defaults':
-      return { value: { options: core.defaultOptions(), models: core.errorModels(), biases: core.biasHypotheses() } };
+      return {
+        value: {
+          options: core.defaultOptions(),
+          models: core.errorModels(),
+          biases: core.biasHypotheses(),
+          thresholds: core.changeThresholds('stroke'),
+        },
+      };
     case 'mounting':
       return { value: core.describeMounting(request.spec) };
     case 'inspect': {
@@ -299,7 +318,7 @@ async function handle(request, reply) {
       analysis = await analyzeStreamed(request.files, request.options ?? {}, reply);
       const transfer = [];
       const traces = collectTraces(analysis, transfer);
-      return { value: { result: analysis.result(), traces }, transfer };
+      return { value: { result: analysis.result(), traces, visitSummary: visitSummaryOf(analysis) }, transfer };
     }
     case 'example': {
       // The example day is simulated and analysed by the core as it is
@@ -311,8 +330,10 @@ async function handle(request, reply) {
       analysis = core.analyzeExampleDay(request.hours, request.options ?? {}, onProgress, onDays);
       const transfer = [];
       const traces = collectTraces(analysis, transfer);
-      return { value: { result: analysis.result(), traces }, transfer };
+      return { value: { result: analysis.result(), traces, visitSummary: visitSummaryOf(analysis) }, transfer };
     }
+    case 'compareVisits':
+      return { value: core.compareVisits(request.visits, request.population) };
     case 'profiles': {
       if (!analysis) throw new Error('analyse a recording before asking for a stride’s velocity profile');
       const profiles = analysis.velocityProfiles(request.leg, request.stride);

@@ -27,6 +27,7 @@
 //! | walking bouts (free-living recordings) | [`bouts`] |
 //! | real-world outcomes per day, SV95C | [`real_world`] |
 //! | non-wear detection | [`wear`] |
+//! | change between a patient's visits, MDC/MCID | [`longitudinal`] |
 //! | agreement statistics (%RMSE, Bland–Altman) | [`stats`] |
 //! | the analysis window of one leg (batch and live) | [`window`] |
 //! | the analysis of any length, block by block | [`chunked`] |
@@ -52,6 +53,7 @@ pub mod filter;
 pub mod gap_fill;
 pub mod inputs;
 pub mod io;
+pub mod longitudinal;
 pub mod measure;
 pub mod pipeline;
 pub mod protocols;

@@ -2,7 +2,7 @@
 //! stride-length ratio (SLR, paretic / non-paretic, thesis 4.2.5) and the
 //! clinical reading of walking speed (thesis 4.4: household < 0.4 m/s,
 //! limited community 0.4–0.8 m/s, community > 0.8 m/s after Schmid et al.
-//! 2007; a change of about 0.14 m/s is the one that matters, Perera et al.).
+//! 2007). How a change between visits reads is [`crate::longitudinal`]'s.
 
 use crate::recording::Leg;
 use crate::result::{AmbulationCategory, LegSummary, Legs, StrideResult, Symmetry};
@@ -11,10 +11,6 @@ use crate::stats::{mean, sample_sd};
 /// Walking-speed thresholds between ambulation categories, m/s (thesis 4.4).
 pub const HOUSEHOLD_LIMIT_MPS: f64 = 0.4;
 pub const LIMITED_COMMUNITY_LIMIT_MPS: f64 = 0.8;
-
-/// Change in walking speed associated with meaningful gains after stroke,
-/// m/s (thesis 4.4, refs. 35–36).
-pub const MEANINGFUL_CHANGE_MPS: f64 = 0.14;
 
 /// The ambulation category of a walking speed (thesis 4.4).
 impl AmbulationCategory {

@@ -464,6 +464,19 @@ impl AnalysisHandle {
         to_js(&self.analysis.result)
     }
 
+    /// What a patient's visit keeps of this analysis: a few hundred bytes
+    /// however long the recording ([`crate::longitudinal::VisitSummary`]);
+    /// an error without a valid stride. Taken here rather than from a
+    /// result object handed back, which would need the whole result's
+    /// deserializer in the module (75 KB).
+    #[wasm_bindgen(js_name = visitSummary)]
+    pub fn visit_summary(&self) -> Result<JsValue, JsError> {
+        to_js(
+            &crate::longitudinal::VisitSummary::from_result(&self.analysis.result)
+                .map_err(js_error)?,
+        )
+    }
+
     /// `{t0_s, sample_rate_hz, omega_dps: Float32Array}`: the low-passed ω of
     /// a leg in deg/s for plotting, or `null` when the leg was not analysed.
     ///
@@ -1094,6 +1107,32 @@ impl SessionRecording {
         }
         crate::io::write_canonical_csv(if_recorded(&self.left), if_recorded(&self.right))
     }
+}
+
+/// A patient's visits over time: one series per metric and the latest
+/// visit against the previous and the first of its test, walking speed
+/// judged against the population's published MDC and MCID
+/// ([`crate::longitudinal::compare_visits`]).
+///
+/// * `visits` — `[{id, date: "YYYY-MM-DD", test, summary}]`, any order,
+///   `summary` as an analysis' `visitSummary()` made it.
+/// * `population` — `"stroke"`.
+#[wasm_bindgen(js_name = compareVisits)]
+pub fn compare_visits(visits: JsValue, population: &str) -> Result<JsValue, JsError> {
+    install_panic_hook();
+    let visits: Vec<crate::longitudinal::Visit> = serde_wasm_bindgen::from_value(visits)
+        .map_err(|error| JsError::new(&format!("invalid visits: {error}")))?;
+    let population = crate::longitudinal::Population::parse(population).map_err(js_error)?;
+    to_js(&crate::longitudinal::compare_visits(&visits, population).map_err(js_error)?)
+}
+
+/// The thresholds of change in walking speed of a population, with their
+/// sources, for the pages' explanatory text.
+#[wasm_bindgen(js_name = changeThresholds)]
+pub fn change_thresholds(population: &str) -> Result<JsValue, JsError> {
+    install_panic_hook();
+    let population = crate::longitudinal::Population::parse(population).map_err(js_error)?;
+    to_js(&population.thresholds())
 }
 
 /// Bland–Altman agreement of paired measurements (thesis 4.2.7):

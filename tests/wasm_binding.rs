@@ -11,10 +11,13 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use shankgait::error_models::ErrorModel;
+use shankgait::longitudinal::VisitSummary;
 use shankgait::pipeline::{self, AnalysisOptions, InputFile, Inputs};
 use shankgait::result::AnalysisResult;
 use shankgait::simulator::{simulate, SimulationConfig};
-use shankgait::wasm::{analyze, default_options, error_models, inspect, AnalysisInputs};
+use shankgait::wasm::{
+    analyze, compare_visits, default_options, error_models, inspect, AnalysisInputs,
+};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen_test::*;
 
@@ -227,4 +230,39 @@ fn an_unknown_leg_is_an_error_not_a_trap() {
         .map(message)
         .unwrap();
     assert!(!error.is_empty());
+}
+
+#[wasm_bindgen_test]
+fn a_visit_summary_is_the_cores_and_visits_compare_in_words() {
+    let handle = analyze(two_leg("walk.csv", example_csv()), JsValue::UNDEFINED, None)
+        .map_err(message)
+        .expect("the binding analyses the example");
+    let summary = handle.visit_summary().map_err(message).expect("summarises");
+    let native: AnalysisResult = serde_wasm_bindgen::from_value(handle.result().unwrap()).unwrap();
+    let from_js: VisitSummary =
+        serde_wasm_bindgen::from_value(summary.clone()).expect("reads back");
+    assert_eq!(from_js, VisitSummary::from_result(&native).unwrap());
+
+    let visits = js_sys::Array::new();
+    for (id, date) in [("a", "2026-03-02"), ("b", "2026-03-09")] {
+        let visit = js_sys::Object::new();
+        js_sys::Reflect::set(&visit, &"id".into(), &id.into()).unwrap();
+        js_sys::Reflect::set(&visit, &"date".into(), &date.into()).unwrap();
+        js_sys::Reflect::set(&visit, &"test".into(), &"10mwt".into()).unwrap();
+        js_sys::Reflect::set(&visit, &"summary".into(), &summary).unwrap();
+        visits.push(&visit);
+    }
+    let trend = compare_visits(visits.clone().into(), "stroke")
+        .map_err(message)
+        .expect("compares");
+    let verdict = js_sys::Reflect::get(&trend, &"since_previous".into())
+        .and_then(|c| js_sys::Reflect::get(&c, &"speed".into()))
+        .and_then(|s| js_sys::Reflect::get(&s, &"verdict".into()))
+        .unwrap();
+    assert_eq!(verdict.as_string().as_deref(), Some("no-detectable-change"));
+
+    let error = compare_visits(visits.into(), "martians")
+        .map_err(message)
+        .unwrap_err();
+    assert!(error.contains("known: stroke"), "{error}");
 }
