@@ -34,12 +34,15 @@ function sampleIndex(trace, time_s) {
   return Number.isFinite(time_s) && index >= 0 && index < trace.omega_dps.length ? index : -1;
 }
 
+/** Diameter of an event marker on the ω plot, CSS px. */
+const MARKER_SIZE_PX = 8;
+
 const markerSeries = (label, color) => ({
   label,
   stroke: color,
   fill: color,
   paths: () => null,
-  points: { show: true, size: 8, stroke: color, fill: color },
+  points: { show: true, size: MARKER_SIZE_PX, stroke: color, fill: color },
 });
 
 /**
@@ -49,8 +52,11 @@ const markerSeries = (label, color) => ({
  * @param {string} leg 'left' | 'right'
  * @param {{t0_s: number, sample_rate_hz: number, omega_dps: Float32Array}} trace
  * @param {object} legResult conventions §4 leg object
+ * @param {() => Promise<boolean>} superseded yields to the page between
+ *   reducing the trace and drawing it, and says whether the chart is no
+ *   longer wanted (then null is returned)
  */
-export function omegaChart(container, leg, trace, legResult) {
+export async function omegaChart(container, leg, trace, legResult, superseded) {
   const { omega_dps: omega, t0_s, sample_rate_hz } = trace;
   const n = omega.length;
   const timeAt = (k) => t0_s + k / sample_rate_hz;
@@ -61,14 +67,23 @@ export function omegaChart(container, leg, trace, legResult) {
   const events = [strides.map((s) => s.toe_off_s), strides.map((s) => s.heel_strike_s), verticals].map(
     (times) => new Set(times.map((time) => sampleIndex(trace, time)).filter((k) => k >= 0)),
   );
-  const eventIndices = [...new Set(events.flatMap((set) => [...set]))].sort((a, b) => a - b);
+  const eventsByKind = events.map((set) => [...set].sort((a, b) => a - b));
   // Samples first..last − 1 reduced to the plot's pixel columns
   // (decimate.js), with the events among them and the trace's two ends (so
-  // that resetting the zoom returns to the whole trace).
+  // that resetting the zoom returns to the whole trace). Of the events of
+  // one kind, the first of each band half a marker wide is drawn: circles
+  // closer than that merge into one on screen anyway (an hour holds 10 000
+  // events, which would take a frame's time to draw as circles).
+  let drawn = null;
   const dataFor = (first, last, columns) => {
-    const shown = eventIndices.filter((k) => k >= first && k < last);
+    drawn = { first, last, columns };
+    const bands = Math.max(1, Math.floor(columns / (MARKER_SIZE_PX / 2)));
+    const columnOf = (k) => Math.floor(((k - first) * bands) / Math.max(1, last - first));
+    const shown = eventsByKind.flatMap((indices) =>
+      indices.filter((k, i) => k >= first && k < last && (i === 0 || indices[i - 1] < first || columnOf(indices[i - 1]) !== columnOf(k))),
+    );
     const ends = n > 0 ? [0, n - 1] : [];
-    const indices = mergeIndices(mergeIndices(minMaxIndices(omega, first, last, columns), shown), ends);
+    const indices = mergeIndices(mergeIndices(minMaxIndices(omega, first, last, columns), [...new Set(shown)].sort((a, b) => a - b)), ends);
     // How many samples are drawn, and of which span: for a test to see the
     // decimation and the zoom at work.
     Object.assign(container.dataset, { samplesDrawn: indices.length, samplesFrom: first, samplesTo: last });
@@ -81,6 +96,11 @@ export function omegaChart(container, leg, trace, legResult) {
   };
   const columns = (width) => Math.max(1, Math.round(width));
   let redrawing = false;
+  // The whole trace, reduced once for the container's width (a little wider
+  // than the plot) and drawn again as it is when a zoom is reset.
+  const whole = dataFor(0, n, columns(container.clientWidth));
+  const wholeDrawn = { ...drawn, dataset: { ...container.dataset } };
+  if (await superseded()) return null;
   return responsiveChart(
     container,
     {
@@ -103,12 +123,22 @@ export function omegaChart(container, leg, trace, legResult) {
             const { min, max } = u.scales.x;
             const first = Math.min(n, Math.max(0, Math.floor((min - t0_s) * sample_rate_hz) - 1));
             const last = Math.min(n, Math.max(first, Math.ceil((max - t0_s) * sample_rate_hz) + 2));
+            // The span already drawn with at least as many columns (the
+            // first draw, made for the container's width, which is wider
+            // than the plot): nothing to redraw.
+            const wanted = columns(u.bbox.width / uPlot.pxRatio);
+            if (drawn.first === first && drawn.last === last && drawn.columns >= wanted) return;
             // After this draw: new data resets the scale to its extent (the
             // whole trace, whose ends it holds), then the zoom is set again,
             // which finds the visible samples in the new data.
             requestAnimationFrame(() => {
               redrawing = true;
-              u.setData(dataFor(first, last, columns(u.bbox.width / uPlot.pxRatio)));
+              const reset = first === 0 && last === n && wholeDrawn.columns >= wanted;
+              if (reset) {
+                drawn = wholeDrawn;
+                Object.assign(container.dataset, wholeDrawn.dataset);
+              }
+              u.setData(reset ? whole : dataFor(first, last, wanted));
               u.setScale('x', { min, max });
               redrawing = false;
             });
@@ -129,7 +159,7 @@ export function omegaChart(container, leg, trace, legResult) {
         ],
       },
     },
-    dataFor(0, n, columns(container.clientWidth)),
+    whole,
   );
 }
 

@@ -28,3 +28,12 @@ export function numberSpan(value, decimals, field) {
   span.dataset.value = value ?? '';
   return span;
 }
+
+/**
+ * Resolves in a later task, after the page has had its turn (input,
+ * drawing): how long work is cut into pieces that never freeze the page.
+ */
+export function nextTask() {
+  if (globalThis.scheduler?.yield) return globalThis.scheduler.yield();
+  return new Promise((resolve) => setTimeout(resolve, 0));
+}

@@ -25,7 +25,7 @@
 import { ShankGait } from './index.js';
 import { LEG_COLORS, omegaChart, profileChart, strideSpeedChart } from './charts.js';
 import { describeSensor, mappingEditor } from './mapping.js';
-import { download, element, numberSpan } from './dom.js';
+import { download, element, nextTask, numberSpan } from './dom.js';
 import { FreeLivingView, isFreeLiving, renderPartialDays } from './free-living.js';
 import { formatBytes, formatClock, formatProgress } from './progress.js';
 import { getPath, labelFor, numericLeaves, setPath } from './options-form.js';
@@ -126,7 +126,11 @@ const TEMPLATE = `
   </div>
   <div class="card plots profiles" data-view="trial">
     <h3>Velocity over one stride, by error model</h3>
-    <label class="inline">Stride <select data-role="profile-stride"></select></label>
+    <div class="row">
+      <label class="inline">Leg <select data-role="profile-leg"></select></label>
+      <label class="inline">Valid stride no. <input type="number" data-role="profile-stride" min="1" step="1" inputmode="numeric" aria-describedby="sg-profile-of"></label>
+      <span class="hint" id="sg-profile-of" data-role="profile-of"></span>
+    </div>
     <div data-role="profile-vx"></div>
     <div data-role="profile-vy"></div>
   </div>
@@ -251,7 +255,8 @@ export class ShankGaitAnalyzer extends HTMLElement {
     });
     this.$('cancel').addEventListener('click', () => this.cancelAnalysis?.abort());
     this.freeLiving = new FreeLivingView(this.$('free-living'));
-    this.$('profile-stride').addEventListener('change', (event) => this.showProfile(event.target.value));
+    this.$('profile-leg').addEventListener('change', () => this.chooseProfile());
+    this.$('profile-stride').addEventListener('change', () => this.chooseProfile());
     for (const leg of LEGS) {
       const mode = this.$(`mounting-mode-${leg}`);
       const field = this.mountingField(leg);
@@ -532,7 +537,8 @@ export class ShankGaitAnalyzer extends HTMLElement {
       this.result = result;
       this.resultOptions = options;
       this.stridesShown = STRIDE_ROWS_AT_FIRST;
-      this.renderResults(result, traces);
+      this.$('stage').textContent = 'drawing the results';
+      await this.renderResults(result, traces);
       this.dispatchEvent(new CustomEvent('shankgait-result', { detail: { result, visitSummary }, bubbles: true, composed: true }));
     } catch (error) {
       if (cancel.signal.aborted) this.showStatus('Analysis cancelled. The worker was stopped and its memory freed; the page is ready for another analysis.');
@@ -578,8 +584,24 @@ export class ShankGaitAnalyzer extends HTMLElement {
     this.$('error').hidden = true;
   }
 
-  renderResults(result, traces) {
-    this.$('results').hidden = false;
+  /**
+   * Show `result`, one piece per task: the numbers, the free-living view,
+   * the stride table, each plot's data, each plot and the stride choice in
+   * tasks of their own, so that the page answers between them (an hour of
+   * walking draws 12 000 points and 10 000 event markers; at once that froze
+   * the page for half a second). The results are laid out but invisible
+   * (`rendering`) until the last piece, and then appear whole.
+   */
+  async renderResults(result, traces) {
+    const rendering = Symbol('rendering');
+    this.rendering = rendering;
+    const results = this.$('results');
+    results.classList.add('rendering');
+    results.hidden = false;
+    const superseded = async () => {
+      await nextTask();
+      return this.rendering !== rendering;
+    };
     const legs = legsOf(result);
     const sources = legs.map(([, legResult]) => legResult.source);
     const model = legs[0]?.[1].model ?? '–';
@@ -592,10 +614,13 @@ export class ShankGaitAnalyzer extends HTMLElement {
     // trial plots (ω over a day, one stride's profile among 100 000).
     const freeLiving = isFreeLiving(result, traces);
     for (const card of this.root.querySelectorAll('[data-view=trial]')) card.hidden = freeLiving;
+    if (await superseded()) return;
     this.freeLiving.render(freeLiving ? result : null);
-    this.renderCharts(freeLiving ? null : result, traces);
+    if (await superseded()) return;
     this.renderStrideTable();
+    if (!(await this.renderCharts(freeLiving ? null : result, traces, superseded))) return;
     this.renderProfileChoices(freeLiving ? null : result);
+    results.classList.remove('rendering');
   }
 
   renderHeadline(result) {
@@ -699,24 +724,33 @@ export class ShankGaitAnalyzer extends HTMLElement {
     table.tBodies[0].append(mounting);
   }
 
-  /** The trial plots of `result`; none for null. */
-  renderCharts(result, traces) {
+  /**
+   * The trial plots of `result`, each in tasks of its own; none for null.
+   * `superseded()` yields to the page and says whether a newer result
+   * replaced this one meanwhile; false is returned then.
+   */
+  async renderCharts(result, traces, superseded) {
     for (const chart of this.charts) chart.destroy();
     this.charts = [];
     const omega = this.$('omega');
     omega.replaceChildren();
     this.$('speed').replaceChildren();
-    if (!result) return;
+    if (!result) return true;
     for (const [leg, legResult] of legsOf(result)) {
       if (!traces[leg]) continue;
+      if (await superseded()) return false;
       const box = element('div', { class: 'chart', 'data-chart': `omega-${leg}` });
       omega.append(box);
-      this.charts.push(omegaChart(box, leg, traces[leg], legResult));
+      const chart = await omegaChart(box, leg, traces[leg], legResult, superseded);
+      if (!chart) return false;
+      this.charts.push(chart);
     }
+    if (await superseded()) return false;
     const speed = this.$('speed');
     const box = element('div', { class: 'chart', 'data-chart': 'speed' });
     speed.append(box);
     this.charts.push(strideSpeedChart(box, result));
+    return !(await superseded());
   }
 
   renderStrideTable() {
@@ -771,17 +805,42 @@ export class ShankGaitAnalyzer extends HTMLElement {
     return total - this.stridesShown <= STRIDE_ROWS_PER_PAGE ? total : this.stridesShown + STRIDE_ROWS_PER_PAGE;
   }
 
-  /** The strides whose velocity profile can be shown; none for null. */
+  /**
+   * The choice of a stride whose velocity profile is shown: a leg and the
+   * number of one of its valid strides. A number, not a list: an hour of
+   * walking has 6 600 strides, which no one scrolls through and which took
+   * the page 200 ms per thousand to list. None for null.
+   */
   renderProfileChoices(result) {
-    const select = this.$('profile-stride');
-    select.replaceChildren();
     for (const chart of this.profileCharts) chart.destroy();
     this.profileCharts = [];
+    this.profileStrides = {};
+    const legSelect = this.$('profile-leg');
+    legSelect.replaceChildren();
     if (!result) return;
-    for (const row of strideRows(result).filter((r) => r.valid)) {
-      select.append(element('option', { value: `${row.leg}:${row.index}` }, `${row.leg} #${row.index + 1} (${formatNumber(row.start_s, 2)} s)`));
+    for (const [leg, legResult] of legsOf(result)) {
+      const valid = legResult.strides.flatMap((stride, index) => (stride.valid ? [index] : []));
+      if (valid.length === 0) continue;
+      this.profileStrides[leg] = valid;
+      legSelect.append(new Option(leg, leg));
     }
-    if (select.options.length) this.showProfile(select.value);
+    this.$('profile-stride').value = '1';
+    if (legSelect.options.length) this.chooseProfile();
+  }
+
+  /** Show the profile of the stride the leg and number fields name (clamped to the leg's valid strides). */
+  chooseProfile() {
+    const leg = this.$('profile-leg').value;
+    const valid = this.profileStrides[leg];
+    if (!valid) return;
+    const field = this.$('profile-stride');
+    const number = Math.min(valid.length, Math.max(1, Math.round(Number(field.value)) || 1));
+    field.max = String(valid.length);
+    field.value = String(number);
+    const index = valid[number - 1];
+    const start = this.result.legs[leg].strides[index].start_s;
+    this.$('profile-of').textContent = `of ${valid.length} · stride #${index + 1}, from ${formatNumber(start, 2)} s`;
+    this.showProfile(`${leg}:${index}`);
   }
 
   async showProfile(choice) {

@@ -222,7 +222,7 @@ test('a multi-day result gets the free-living view: per-day tables, plots, notic
   const strideCount = freeLiving.legs.left.strides.length + freeLiving.legs.right.strides.length;
   assert.equal(await analyzer(page, '[data-role=strides] tbody tr').count(), 200);
   assert.equal(await analyzer(page, '[data-role=more-strides]').textContent(), `Show all ${strideCount} strides`);
-  assert.equal(await analyzer(page, '[data-role=profile-stride] option').count(), 0, 'no velocity profiles offered');
+  assert.equal(await analyzer(page, '[data-role=profile-leg] option').count(), 0, 'no velocity profiles offered');
 
   const [days] = await Promise.all([page.waitForEvent('download'), analyzer(page, '[data-role=export-days]').click()]);
   assert.equal(readFileSync(await days.path(), 'utf8'), dayCsv(freeLiving));
