@@ -12,7 +12,7 @@
 // in use on the visit that found it.
 
 /** Bump with every release that changes a file below. */
-const CACHE = 'shankgait-v4';
+const CACHE = 'shankgait-v5';
 
 /** Everything the app needs offline, relative to this worker's scope. */
 const APP_FILES = [

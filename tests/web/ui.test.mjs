@@ -12,6 +12,7 @@ import { after, before, test } from 'node:test';
 import { hourlyWalking } from '../../pkg/aggregate.js';
 import { mergeIndices, minMaxIndices } from '../../pkg/decimate.js';
 import { OUTCOME_COLUMNS, boutCsv, dayCsv, formatOutcome } from '../../pkg/report.js';
+import { smallTouchTargets } from './accessibility.mjs';
 import { ROOT, startBrowser, startServer } from './harness.mjs';
 
 const FIXTURES = join(ROOT, 'tests/web/fixtures');
@@ -112,12 +113,15 @@ test('exports: the stride CSV has one row per stride, the JSON is the result', a
   await page.close();
 });
 
-test('the landing page leads to live capture with a touch-sized link at the top', async () => {
+test('the landing page leads to live capture with a link at the top, and every control on it is touch-sized', async () => {
   const page = await pageWithFixture('index.html');
   const link = page.locator('main .live-entry a[href="live.html"]');
   assert.ok(await link.isVisible());
   const box = await link.boundingBox();
-  assert.ok(box.height >= 44, `link ${box.height} px high`);
+  // The link and every other control: at least 44 × 44 CSS px (tablets:
+  // accessibility.test.mjs).
+  const { small } = await smallTouchTargets(page);
+  assert.deepEqual(small, [], 'controls under 44 × 44 CSS px');
   const analyzer = await page.locator('shank-gait-analyzer').boundingBox();
   assert.ok(box.y < analyzer.y, 'above the file analysis');
   await page.close();
