@@ -119,3 +119,36 @@ test('axe WCAG 2.1 AA: the live page on load, recording with fake sensors, and w
   await expectAccessible(page, 'live page with the walk’s results');
   await page.close();
 });
+
+/** Write a full-page screenshot into docs/screenshots/. */
+async function screenshot(page, name) {
+  mkdirSync(SCREENSHOTS, { recursive: true });
+  await page.evaluate(() => window.scrollTo(0, 0));
+  writeFileSync(join(SCREENSHOTS, name), await page.screenshot({ fullPage: true }));
+}
+
+/** Assert no control of `page` is under 44 × 44 CSS px; print the smallest. */
+async function expectTouchSized(page, label) {
+  const { small, smallest, measured } = await smallTouchTargets(page);
+  console.log(`touch targets · ${label}: ${measured} controls, the smallest visible ${smallest.width} × ${smallest.height} px (${smallest.what})`);
+  assert.deepEqual(small, [], `${label}: controls under 44 × 44 CSS px:\n${small.map((s) => `${s.what} ${s.width} × ${s.height}`).join("\n")}`);
+  // No control or text off the side of the screen.
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+  assert.ok(overflow <= 0, `${label}: the page is ${overflow} px wider than the screen`);
+}
+
+for (const [orientation, viewport] of Object.entries(TABLET)) {
+  test(`tablet ${orientation} (${viewport.width} × ${viewport.height}): every control at least 44 × 44 CSS px on the file page with results and the live page; screenshots`, { timeout: 120_000 }, async () => {
+    const results = await filePageWithResults(viewport);
+    await expectTouchSized(results, `file page with results, ${orientation}`);
+    await screenshot(results, `tablet-${orientation}-results.png`);
+    await results.close();
+
+    const live = await livePage(viewport, 2);
+    await live.click('#start');
+    await live.waitForFunction(() => document.querySelectorAll('#strides tr.valid').length >= 6, null, { timeout: 60_000 });
+    await expectTouchSized(live, `live page while recording, ${orientation}`);
+    await screenshot(live, `tablet-${orientation}-live.png`);
+    await live.close();
+  });
+}
