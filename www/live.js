@@ -5,7 +5,7 @@
 // This file wires them to the page and presents what they report.
 
 import './pkg/element.js';
-import { BleLink, DEVICE_KINDS, SerialLink, deviceIdentity, sensorName, sessionTime } from './pkg/live/devices.js';
+import { BleLink, DEVICE_KINDS, SerialLink, defaultSensorLabels, deviceIdentity, sensorLabelKey, sessionTime } from './pkg/live/devices.js';
 import { LiveWorker } from './pkg/live/client.js';
 import { LivePlot } from './pkg/live/plot.js';
 import { SessionStore } from './pkg/live/store.js';
@@ -92,10 +92,75 @@ async function choose(leg) {
   }
 }
 
+/** Labels the user gave sensors, by `sensorLabelKey` (pkg/live/devices.js). */
+const SENSOR_LABELS_KEY = 'shankgait.live.sensor-labels';
+
+function storedLabels() {
+  try {
+    return JSON.parse(localStorage.getItem(SENSOR_LABELS_KEY)) ?? {};
+  } catch {
+    return {}; // no storage (private browsing) or an unreadable entry
+  }
+}
+
+/** A chosen sensor's label: the user's, else its name (with the leg when both legs' names are the same). */
+function sensorLabel(leg) {
+  const given = storedLabels()[sensorLabelKey(deviceIdentity(chosen[leg]), leg)];
+  return given ?? defaultSensorLabels(chosen)[leg];
+}
+
+function showSensorNames() {
+  for (const leg of LEGS.filter((leg) => chosen[leg])) {
+    field(leg, 'name').textContent = `${sensorLabel(leg)} · ${DEVICE_KINDS[chosen[leg].kind].label}`;
+    sensorCard(leg).querySelector('.rename').hidden = !sensorCard(leg).querySelector('.rename-form').hidden;
+  }
+}
+
+/** Keep `label` for the sensor on `leg` (the default again when empty). */
+function saveLabel(leg, label) {
+  const labels = storedLabels();
+  const key = sensorLabelKey(deviceIdentity(chosen[leg]), leg);
+  if (label && label !== defaultSensorLabels(chosen)[leg]) labels[key] = label;
+  else delete labels[key];
+  try {
+    localStorage.setItem(SENSOR_LABELS_KEY, JSON.stringify(labels));
+  } catch {
+    showError('The name could not be kept: this browser stores nothing for the page.');
+  }
+}
+
+/** The card's "Rename" button opens a text field; Enter or Save keeps the name, Escape or Cancel does not. */
+function setUpRenaming(leg) {
+  const card = sensorCard(leg);
+  const button = card.querySelector('.rename');
+  const form = card.querySelector('.rename-form');
+  const input = form.querySelector('input');
+  const close = (save) => {
+    if (save) saveLabel(leg, input.value.trim());
+    form.hidden = true;
+    showSensorNames();
+    button.focus();
+  };
+  button.addEventListener('click', () => {
+    input.value = sensorLabel(leg);
+    form.hidden = false;
+    button.hidden = true;
+    input.focus();
+    input.select();
+  });
+  form.querySelector('[data-role=save-name]').addEventListener('click', () => close(true));
+  form.querySelector('[data-role=cancel-name]').addEventListener('click', () => close(false));
+  input.addEventListener('keydown', (event) => {
+    if (event.key !== 'Enter' && event.key !== 'Escape') return;
+    // Not on to the Rename button, which has the focus by then: it would open the field again.
+    event.preventDefault();
+    close(event.key === 'Enter');
+  });
+}
+
 function showChosen(leg, device, state) {
-  const { kind, transport, handle } = device;
   chosen[leg] = device;
-  field(leg, 'name').textContent = `${sensorName(transport, handle)} · ${DEVICE_KINDS[kind].label}`;
+  showSensorNames();
   field(leg, 'state').textContent = state;
   $('#start').disabled = !!(session?.recording);
 }
@@ -513,7 +578,7 @@ async function startRecording() {
       const started_ms = Date.now();
       const legs = LEGS.filter((leg) => chosen[leg]);
       const kinds = Object.fromEntries(legs.map((leg) => [leg, chosen[leg].kind]));
-      const devices = Object.fromEntries(legs.map((leg) => [leg, deviceIdentity(chosen[leg])]));
+      const devices = Object.fromEntries(legs.map((leg) => [leg, { ...deviceIdentity(chosen[leg]), label: sensorLabel(leg) }]));
       const stored = await store.createSession({ id: `session-${started_ms}`, started_ms, kinds, devices });
       session = new Recording(store, stored, next);
     }
@@ -565,7 +630,9 @@ async function listSessions() {
     item.dataset.session = stored.id;
     item.dataset.packets = packets;
     const text = document.createElement('span');
-    const legs = Object.entries(stored.kinds).map(([leg, kind]) => `${leg}: ${DEVICE_KINDS[kind]?.label ?? kind}`).join(', ');
+    const legs = Object.entries(stored.kinds)
+      .map(([leg, kind]) => `${leg}: ${[stored.devices?.[leg]?.label, DEVICE_KINDS[kind]?.label ?? kind].filter(Boolean).join(' · ')}`)
+      .join(', ');
     const recordingNow = session?.recording && session.id === stored.id;
     const state = stored.ended_ms ? '' : recordingNow ? ' · recording now' : ' · not finished';
     text.textContent = `${new Date(stored.started_ms).toLocaleString()} · ${legs}${recordingNow ? '' : ` · ${packets} packets`}${state}`;
@@ -607,6 +674,7 @@ $('#clear-trials').addEventListener('click', () => {
 });
 $('#analyzer').addEventListener('shankgait-result', (event) => reportProtocol(event.detail.result).catch((error) => showError(error.message)));
 for (const leg of LEGS) sensorCard(leg).querySelector('.pick').addEventListener('click', () => choose(leg));
+for (const leg of LEGS) setUpRenaming(leg);
 $('#start').addEventListener('click', startRecording);
 $('#stop').addEventListener('click', stopRecording);
 showLastDevice();

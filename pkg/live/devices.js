@@ -414,3 +414,28 @@ export function deviceIdentity({ kind, transport, handle }) {
   const { usbVendorId = null, usbProductId = null } = handle.getInfo?.() ?? {};
   return { kind, transport, usbVendorId, usbProductId };
 }
+
+/**
+ * The default labels of the chosen sensors, `{leg: label}` for
+ * `{leg: {transport, handle}}`: each one's `sensorName`, and where two legs'
+ * names are the same (two adapters of one make, two sensors advertising one
+ * name) the leg after it, `USB 1a86:7523 (left)`, so the cards differ.
+ */
+export function defaultSensorLabels(devices) {
+  const names = Object.fromEntries(Object.entries(devices).map(([leg, { transport, handle }]) => [leg, sensorName(transport, handle)]));
+  const counts = {};
+  for (const name of Object.values(names)) counts[name] = (counts[name] ?? 0) + 1;
+  return Object.fromEntries(Object.entries(names).map(([leg, name]) => [leg, counts[name] > 1 ? `${name} (${leg})` : name]));
+}
+
+/**
+ * Under what a label the user gave a sensor is remembered (localStorage):
+ * a Bluetooth sensor by its device id, wherever it is worn; a serial adapter
+ * by its USB ids and the leg, since the browser cannot tell two adapters of
+ * one make apart (Web Serial reports no serial number).
+ */
+export function sensorLabelKey(identity, leg) {
+  if (identity.transport === 'ble') return `ble:${identity.id}`;
+  const hex = (id) => (id == null ? '?' : id.toString(16).padStart(4, '0'));
+  return `serial:${hex(identity.usbVendorId)}:${hex(identity.usbProductId)}:${leg}`;
+}

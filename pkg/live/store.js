@@ -22,7 +22,9 @@
 //   sessions  key id: {id, started_ms, kinds: {left?, right?}, devices: {left?, right?},
 //             rate_hz, ended_ms?, note?}; a device is what finds it again after a
 //             reload (pkg/live/devices.js `deviceIdentity`): {kind, transport, id, name}
-//             for Bluetooth, {kind, transport, usbVendorId, usbProductId} for serial
+//             for Bluetooth, {kind, transport, usbVendorId, usbProductId} for serial,
+//             and `label`, the name the card showed (the user's, www/live.js); absent
+//             in sessions recorded before labels
 //   batches   key [session, leg, segment, first arrival_s]: {key, session, leg, segment,
 //             arrival_s: Float64Array, lengths: Uint16Array, bytes: Uint8Array}
 // A segment is one connection of one sensor (a new one after each reconnection).

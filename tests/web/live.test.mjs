@@ -242,6 +242,45 @@ test('the live page opens with the device kind and link last chosen', async () =
   await page.close();
 });
 
+test('two adapters with the same USB ids get distinct names; a sensor renamed from its card keeps its name after a reload and in the recorded session', { timeout: 60_000 }, async () => {
+  // The fake serial ports are all CH340s (USB 1a86:7523), like two adapters of one make.
+  const page = await livePage({ kind: 'witmotion-serial', legs: ['left', 'right'], speed: 1 });
+  const name = (leg) => page.locator(`.sensor[data-leg=${leg}] [data-field=name]`).textContent();
+  assert.equal(await name('left'), 'USB 1a86:7523 (left) · WitMotion (serial / USB)');
+  assert.equal(await name('right'), 'USB 1a86:7523 (right) · WitMotion (serial / USB)');
+  // Renamed with the keyboard alone: the card's Rename button, type, Enter.
+  await page.locator('.sensor[data-leg=left] .rename').focus();
+  await page.keyboard.press('Enter');
+  assert.equal(await page.locator('.sensor[data-leg=left] .rename-form input').evaluate((input) => input === document.activeElement), true);
+  assert.equal(await page.inputValue('.sensor[data-leg=left] .rename-form input'), 'USB 1a86:7523 (left)');
+  await page.keyboard.type('Blue strap');
+  await page.keyboard.press('Enter');
+  assert.equal(await name('left'), 'Blue strap · WitMotion (serial / USB)');
+  assert.equal(await page.locator('.sensor[data-leg=left] .rename').evaluate((button) => button === document.activeElement), true, 'focus back on Rename');
+  // Escape leaves the name as it was.
+  await page.click('.sensor[data-leg=right] .rename');
+  await page.fill('.sensor[data-leg=right] .rename-form input', 'not kept');
+  await page.keyboard.press('Escape');
+  assert.equal(await name('right'), 'USB 1a86:7523 (right) · WitMotion (serial / USB)');
+
+  await page.reload();
+  for (const leg of ['left', 'right']) {
+    await page.click(`.sensor[data-leg="${leg}"] .pick`);
+    await page.locator(`.sensor[data-leg="${leg}"] [data-field=state]`).filter({ hasText: 'chosen' }).waitFor();
+  }
+  assert.equal(await name('left'), 'Blue strap · WitMotion (serial / USB)', 'the name is remembered');
+  assert.equal(await name('right'), 'USB 1a86:7523 (right) · WitMotion (serial / USB)');
+  // The session records the names the cards showed.
+  await page.click('#start');
+  for (const leg of ['left', 'right']) await page.locator(`.sensor[data-leg=${leg}] [data-field=state]`).filter({ hasText: 'streaming' }).waitFor();
+  await page.locator('#sessions li span').filter({ hasText: 'recording now' }).waitFor();
+  assert.match(
+    await page.textContent('#sessions li span'),
+    /left: Blue strap · WitMotion \(serial \/ USB\), right: USB 1a86:7523 \(right\) · WitMotion \(serial \/ USB\)/,
+  );
+  await page.close();
+});
+
 test('WitMotion over a serial port: the live view fills in, a lost port is reopened, and the walk ends in the file analysis views', { timeout: 120_000 }, async () => {
   // Real time: WitMotion sends no time stamps, so its samples are placed by
   // count from each connection's first arrival, which only matches the
