@@ -108,7 +108,9 @@ test('axe WCAG 2.1 AA: the live page on load, recording with fake sensors, and w
   await empty.close();
 
   const page = await livePage();
-  await expectAccessible(page, 'live page, sensors chosen');
+  await page.click('.sensor[data-leg=left] .rename');
+  await expectAccessible(page, 'live page, sensors chosen, one being renamed');
+  await page.keyboard.press('Escape');
   await page.click('#start');
   await page.waitForFunction(() => document.querySelectorAll('#strides tr.valid').length >= 4, null, { timeout: 60_000 });
   await expectAccessible(page, 'live page while recording');
