@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Browser tests: the wasm-bindgen tests of the binding in headless Chromium,
 # then the end-to-end tests of the page (tests/web, Playwright driving the
-# system Chromium), which also write docs/screenshots/results.png.
+# system Chromium), which also write docs/screenshots/results.png and the
+# tablet screenshots docs/screenshots/tablet-*.png (docs/accessibility.md).
 cd "$(dirname "$0")/.."
 . scripts/lib-web.sh
 

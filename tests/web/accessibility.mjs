@@ -24,7 +24,8 @@ export async function expectAccessible(page, label) {
     WCAG_TAGS,
   );
   const { violations, passes, incomplete } = results;
-  console.log(`axe WCAG 2.1 AA · ${label}: ${violations.length} violations, ${passes.length} rules passed, ${incomplete.length} to review by hand`);
+  const review = incomplete.length ? ` (${incomplete.map((rule) => rule.id).join(', ')})` : '';
+  console.log(`axe WCAG 2.1 AA · ${label}: ${violations.length} violations, ${passes.length} rules passed, ${incomplete.length} to review by hand${review}`);
   const report = violations
     .map(
       (v) =>
