@@ -298,7 +298,74 @@ export class ShankGait {
   ): Promise<{ result: AnalysisResult; traces: Partial<Record<LegName, OmegaTrace>> }>;
   /** Rejects for a recording analysed in blocks (no profiles are kept). */
   velocityProfiles(leg: LegName, stride: number): Promise<VelocityProfile[]>;
+  /** The core's summary of one result, as a patient's visit keeps it; rejects for a result it cannot summarise. */
+  visitSummary(result: AnalysisResult): Promise<VisitSummary>;
+  /** The core's trend and changes across a patient's visits (any order), judged for `population`. */
+  compareVisits(visits: VisitInput[], population: Population): Promise<Trend>;
   terminate(): void;
+}
+
+/** The core's summary of one visit (src/wasm.rs `visitSummary`); kept as it is and handed back to `compareVisits`. */
+export type VisitSummary = Record<string, unknown>;
+export type Population = 'stroke' | 'older-adults';
+export interface VisitInput {
+  id: string;
+  /** YYYY-MM-DD */
+  date: string;
+  test: string;
+  summary: VisitSummary;
+}
+export interface TrendPoint {
+  visit_id: string;
+  date: string;
+  value: number | null;
+  /** Between-stride standard deviation. */
+  sd: number | null;
+}
+export interface TrendSeries {
+  metric: string;
+  label: string;
+  unit: string;
+  points: TrendPoint[];
+}
+export type SpeedVerdict =
+  | 'improved-beyond-mcid'
+  | 'improved-category'
+  | 'improved-beyond-mdc'
+  | 'no-detectable-change'
+  | 'declined-beyond-mdc'
+  | 'declined-category'
+  | 'declined-beyond-mcid';
+export interface Comparison {
+  from_visit: string;
+  to_visit: string;
+  from_date: string;
+  to_date: string;
+  speed: {
+    from_mps: number | null;
+    to_mps: number | null;
+    delta_mps: number | null;
+    mdc_mps: number | null;
+    mcid_mps: number | null;
+    from_category: string | null;
+    to_category: string | null;
+    verdict: SpeedVerdict;
+    /** True for the *-mcid and *-category verdicts. */
+    clinically_meaningful: boolean;
+    /** The verdict in a clinician's words. */
+    words: string;
+    /** Keys into `Trend.sources`. */
+    sources: string[];
+  };
+  metrics: { metric: string; label: string; unit: string; from: number | null; to: number | null; delta: number | null; detectable: boolean; words: string }[];
+}
+export interface Trend {
+  population: Population;
+  sources: { key: string; citation: string }[];
+  series: TrendSeries[];
+  /** Null with fewer than two visits. */
+  since_previous: Comparison | null;
+  since_first: Comparison | null;
 }
 
 /** One-shot analysis in a temporary worker. */

@@ -133,6 +133,27 @@ export class ShankGait extends WorkerClient {
   velocityProfiles(leg, stride) {
     return this.request({ op: 'profiles', leg, stride });
   }
+
+  /**
+   * The core's summary of one analysis result, the part of it a patient's
+   * visit keeps (pkg/patients/store.js); rejects with the core's message
+   * for a result it cannot summarise.
+   * @param {object} result conventions §4 result
+   */
+  visitSummary(result) {
+    return this.request({ op: 'visitSummary', result });
+  }
+
+  /**
+   * The core's comparison of a patient's visits: the trend of each metric
+   * and the change since the previous and the first visit, judged against
+   * the published thresholds of `population`.
+   * @param {{id: string, date: string, test: string, summary: object}[]} visits in any order
+   * @param {'stroke'|'older-adults'} population
+   */
+  compareVisits(visits, population) {
+    return this.request({ op: 'compareVisits', visits, population });
+  }
 }
 
 /**

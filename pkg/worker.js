@@ -16,6 +16,8 @@
 //   → {id, op: 'example', hours, options}           ← progress, partial and done as for 'analyze':
 //                                                    a simulated free-living recording, made and analysed in the core
 //   → {id, op: 'profiles', leg, stride}            ← {id, kind: 'done', value: [profile…]}
+//   → {id, op: 'visitSummary', result}             ← {id, kind: 'done', value: VisitSummary}
+//   → {id, op: 'compareVisits', visits, population} ← {id, kind: 'done', value: Trend}
 //   any failure                                    ← {id, kind: 'error', message, fatal}
 // `fatal: true` means the module trapped (a panic); the client then replaces
 // this worker, so one bad input never leaves a dead module behind.
@@ -318,6 +320,10 @@ async function handle(request, reply) {
       const profiles = analysis.velocityProfiles(request.leg, request.stride);
       return { value: profiles, transfer: profiles.flatMap((p) => [p.t_s.buffer, p.vx_mps.buffer, p.vy_mps.buffer]) };
     }
+    case 'visitSummary':
+      return { value: core.visitSummary(request.result) };
+    case 'compareVisits':
+      return { value: core.compareVisits(request.visits, request.population) };
     default:
       throw new Error(`unknown request '${request.op}'`);
   }
