@@ -1,7 +1,8 @@
 // The result plots, drawn with uPlot (vendored by scripts/build-web.sh from
 // npm into ./vendor/): ω over time with the gait events (conventions §1,
 // thesis 4.2), speed per stride, and one stride's velocity under each error
-// model (thesis Fig. 5.2/5.5). Only data shaping happens here.
+// model (thesis Fig. 5.2/5.5), and a patient's metrics across visits. Only
+// data shaping happens here.
 
 import uPlot from './vendor/uPlot.esm.js';
 import { mergeIndices, minMaxIndices } from './decimate.js';
@@ -286,5 +287,66 @@ export function boutTimelineChart(container, { x, absolute, label, legs }) {
       ],
     },
     [x, ...legs.map((l) => l.speedMps)],
+  );
+}
+
+/** Seconds of one day: a visit's date placed at its UTC midnight. */
+const DAY_S = 86_400;
+const TREND_COLOR = '#00696b';
+
+/**
+ * One metric across a patient's visits (a series of the core's
+ * `compareVisits` trend): each visit's mean at its date, with whiskers of
+ * ± the between-stride SD.
+ * @param {HTMLElement} container
+ * @param {{label: string, unit: string, points: Array<{date: string, value: number|null, sd: number|null}>}} series
+ */
+export function trendChart(container, { label, unit, points }) {
+  const x = points.map((point) => Date.parse(`${point.date}T00:00:00Z`) / 1000);
+  const values = points.map((point) => point.value);
+  const spread = points.flatMap(({ value, sd }) => (value == null ? [] : [value - (sd ?? 0), value + (sd ?? 0)]));
+  const low = Math.min(...spread);
+  const high = Math.max(...spread);
+  const margin = Math.max((high - low) * 0.1, Math.abs(high) * 0.05, 1e-3);
+  const drawWhiskers = (u) => {
+    const { ctx } = u;
+    const cap = 5 * uPlot.pxRatio;
+    ctx.save();
+    ctx.strokeStyle = TREND_COLOR;
+    ctx.lineWidth = 1.5 * uPlot.pxRatio;
+    points.forEach(({ value, sd }, i) => {
+      if (value == null || sd == null) return;
+      const left = u.valToPos(x[i], 'x', true);
+      const bottom = u.valToPos(value - sd, 'y', true);
+      const top = u.valToPos(value + sd, 'y', true);
+      ctx.beginPath();
+      ctx.moveTo(left, bottom);
+      ctx.lineTo(left, top);
+      ctx.moveTo(left - cap, bottom);
+      ctx.lineTo(left + cap, bottom);
+      ctx.moveTo(left - cap, top);
+      ctx.lineTo(left + cap, top);
+      ctx.stroke();
+    });
+    ctx.restore();
+  };
+  const axisLabel = unit ? `${label} (${unit})` : label;
+  return responsiveChart(
+    container,
+    {
+      height: 200,
+      scales: {
+        x: { time: true, range: () => [Math.min(...x) - 3 * DAY_S, Math.max(...x) + 3 * DAY_S] },
+        y: { range: () => (spread.length ? [low - margin, high + margin] : [0, 1]) },
+      },
+      tzDate: (seconds) => uPlot.tzDate(new Date(seconds * 1000), 'Etc/UTC'),
+      axes: [{ label: 'visit date' }, { label: axisLabel }],
+      series: [
+        { label: 'date' },
+        { label: `${label}, mean ± SD`, stroke: TREND_COLOR, width: 2, spanGaps: true, points: { show: true, size: 8, fill: TREND_COLOR } },
+      ],
+      hooks: { draw: [drawWhiskers] },
+    },
+    [x, values],
   );
 }

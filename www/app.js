@@ -7,8 +7,12 @@
 // takes over at once (skipWaiting + clients.claim in sw.js). This page was
 // served by the old version, so it reloads itself when nothing would be
 // lost, or offers the reload when a person's files or results are on screen.
+//
+// Each result shown can be filed under a patient (filing.js): that is the
+// app's, not the embeddable element's.
 
 import './pkg/element.js';
+import { FilingPanel } from './filing.js';
 
 const status = document.getElementById('offline-status');
 const notice = document.getElementById('update-notice');
@@ -44,4 +48,6 @@ async function enableOffline() {
 }
 
 notice.querySelector('button').addEventListener('click', () => window.location.reload());
+const filing = new FilingPanel(document.getElementById('filing'));
+analyzer.addEventListener('shankgait-result', (event) => filing.offer(event.detail.result));
 enableOffline();

@@ -2,7 +2,8 @@
 // as they finish, and read the file analysis' result views once it ends.
 // Devices: pkg/live/devices.js; decoding and estimation: pkg/live/worker.js
 // (the Rust core); storage: pkg/live/store.js; plots: pkg/live/plot.js.
-// This file wires them to the page and presents what they report.
+// This file wires them to the page and presents what they report; the
+// walk's result can then be filed under a patient (filing.js).
 
 import './pkg/element.js';
 import { BleLink, DEVICE_KINDS, SerialLink, deviceIdentity, sensorName, sessionTime } from './pkg/live/devices.js';
@@ -12,6 +13,7 @@ import { SessionStore } from './pkg/live/store.js';
 import { Metronome } from './pkg/live/metronome.js';
 import { Stopwatch, TEST_DISTANCE_M, clearTrials, imuSpeed, loadTrials, saveTrial } from './pkg/live/tenmeter.js';
 import { formatNumber } from './pkg/report.js';
+import { FilingPanel } from './filing.js';
 
 /** Standing still at the start, s: gravity gives the shank's long axis (mounting). */
 const CALIBRATION_S = 3;
@@ -606,6 +608,8 @@ $('#clear-trials').addEventListener('click', () => {
   showTrials();
 });
 $('#analyzer').addEventListener('shankgait-result', (event) => reportProtocol(event.detail.result).catch((error) => showError(error.message)));
+const filing = new FilingPanel($('#filing'), { testFor: () => ($('#protocol').value === 'tenmwt' ? '10mwt' : 'free-walk') });
+$('#analyzer').addEventListener('shankgait-result', (event) => filing.offer(event.detail.result));
 for (const leg of LEGS) sensorCard(leg).querySelector('.pick').addEventListener('click', () => choose(leg));
 $('#start').addEventListener('click', startRecording);
 $('#stop').addEventListener('click', stopRecording);

@@ -12,7 +12,7 @@
 // in use on the visit that found it.
 
 /** Bump with every release that changes a file below. */
-const CACHE = 'shankgait-v4';
+const CACHE = 'shankgait-v5';
 
 /** Everything the app needs offline, relative to this worker's scope. */
 const APP_FILES = [
@@ -30,6 +30,10 @@ const APP_FILES = [
   'live.html',
   'live.js',
   'live.css',
+  'patients.html',
+  'patients.js',
+  'patients.css',
+  'filing.js',
   'examples/two-leg-walk.csv',
   'pkg/index.js',
   'pkg/worker-client.js',
@@ -52,6 +56,7 @@ const APP_FILES = [
   'pkg/live/store.js',
   'pkg/live/tenmeter.js',
   'pkg/live/worker.js',
+  'pkg/patients/store.js',
   'pkg/shankgait.js',
   'pkg/shankgait_bg.wasm',
   'pkg/vendor/uPlot.esm.js',
