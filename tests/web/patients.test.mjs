@@ -3,13 +3,15 @@
 // pages, three simulated walks (0.6, 0.7 and 0.85 m/s, a week apart) filed
 // under one patient give a trend whose last change the core calls clinically
 // meaningful; the export restores every visit on a fresh browser profile;
-// deleting the patient leaves no record of it in any IndexedDB database.
+// deleting the patient leaves no record of it in any IndexedDB database;
+// a live session (fake sensors, tests/web/fixtures) is filed after Stop.
 
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { after, before, test } from 'node:test';
 import { ROOT, cli, scratchDir, startBrowser, startServer } from './harness.mjs';
+import { installFakeDevices } from './fixtures/fake-devices.js';
 
 const CODE = 'P-017';
 const WALKS = [
@@ -188,6 +190,14 @@ test('importing the same export twice adds its visits once; a patient already he
   await page.close();
 });
 
+/** Press "File visit"; resolves with the panel's answer ("Filed under …" or "Not filed: …"). */
+async function fileVisit(panel) {
+  await panel.locator('[data-role=file-visit]').click();
+  const status = panel.locator('[data-role=filing-status]').filter({ hasText: /^(Filed|Not filed)/ });
+  await status.waitFor();
+  return status.textContent();
+}
+
 /** Analyse a file in the page and file its result under the patient. */
 async function analyseAndFile(page, walk, { newPatient }) {
   await page.locator('shank-gait-analyzer input[type=file]').setInputFiles(walk.csv);
@@ -204,8 +214,7 @@ async function analyseAndFile(page, walk, { newPatient }) {
   await panel.getByLabel('Visit date').fill(walk.date);
   await panel.getByLabel('Test').selectOption('10mwt');
   await panel.getByLabel('Notes').fill(walk.notes);
-  await panel.locator('[data-role=file-visit]').click();
-  await panel.locator('[data-role=filing-status]', { hasText: `Filed under ${CODE} (${walk.date})` }).waitFor();
+  assert.match(await fileVisit(panel), new RegExp(`^Filed under ${CODE} \\(${walk.date}\\)`));
 }
 
 /** The open patient's visits as the store holds them. */
@@ -333,6 +342,44 @@ test('deleting the patient leaves no record of it in any IndexedDB database', as
       assert.ok(!records.includes(trace), `${name}/${storeName} still holds ${trace}`);
     }
   }
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
+
+test('a live 10-metre walk is filed after Stop as a 10MWT visit with its whole result', { timeout: 180_000 }, async () => {
+  const page = await browser.context.newPage();
+  page.on('pageerror', (error) => pageErrors.push(error.message));
+  const fixtures = Object.fromEntries(
+    ['left', 'right'].map((leg) => [leg, JSON.parse(readFileSync(join(ROOT, `tests/web/fixtures/live-open-binary-${leg}.json`), 'utf8'))]),
+  );
+  await page.addInitScript(installFakeDevices, { fixtures, speed: 4, remember: true });
+  await page.goto(`${server.origin}/live.html`);
+  await inStore(page, async (store, module, clear) => clear());
+  for (const leg of ['left', 'right']) {
+    await page.selectOption('#transport', fixtures[leg].transport);
+    await page.selectOption('#kind', 'open-binary');
+    await page.click(`.sensor[data-leg="${leg}"] .pick`);
+    await page.locator(`.sensor[data-leg="${leg}"] [data-field=state]`).filter({ hasText: 'chosen' }).waitFor();
+  }
+  await page.selectOption('#protocol', 'tenmwt');
+  assert.ok(await page.locator('#filing').isHidden(), 'no filing before a result');
+  await page.click('#start');
+  await page.waitForFunction(() => window.__fakeDevices.finished(), null, { timeout: 120_000, polling: 250 });
+  await page.click('#stop');
+  await page.locator('shank-gait-analyzer [data-role=results]:not([hidden])').waitFor({ timeout: 60_000 });
+  const panel = page.locator('#filing');
+  await panel.locator('[data-role=file-visit]:not([disabled])').waitFor();
+  assert.equal(await panel.getByLabel('Test').inputValue(), '10mwt');
+  await panel.getByLabel('New patient code (a pseudonym, no name)').fill('L-1');
+  assert.match(await fileVisit(panel), /^Filed under L-1/);
+  const { visits } = await inStore(page, async (store) => {
+    const [patient] = await store.patients('L-1');
+    return { visits: await store.visits(patient.id) };
+  });
+  assert.equal(visits.length, 1);
+  assert.equal(visits[0].test, '10mwt');
+  assert.ok(visits[0].summary && visits[0].result.legs.left.strides.length > 0);
+  await inStore(page, async (store, module, clear) => clear());
   assert.deepEqual(pageErrors, []);
   await page.close();
 });
