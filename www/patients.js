@@ -35,7 +35,11 @@ const guarded = (action) => (...args) => action(...args).catch((error) => showEr
 const populationOptions = () => Object.entries(POPULATIONS).map(([value, label]) => new Option(label, value));
 const openPatientId = () => decodeURIComponent(window.location.hash.slice(1));
 
+/** Counts the list's redraws, so that a slow one never overwrites a newer search's. */
+let listDraw = 0;
+
 async function showList() {
+  const draw = ++listDraw;
   const store = await storeReady;
   const patients = await store.patients($('#search').value);
   const items = await Promise.all(
@@ -50,6 +54,7 @@ async function showList() {
       return item;
     }),
   );
+  if (draw !== listDraw) return;
   $('#patient-list').replaceChildren(...items);
   $('#list-empty').hidden = items.length > 0;
 }
@@ -64,29 +69,29 @@ function citations(keys, sources) {
   return span;
 }
 
-/** One comparison of the core (since the previous or the first visit), in its own words. */
+/** One comparison of the core (since the previous or the first visit of the same test), in its own words. */
 function comparisonView(role, title, comparison, sources) {
   const { speed } = comparison;
-  const article = element('article', {
-    class: `comparison ${speed.clinically_meaningful ? 'meaningful' : ''}`,
-    'data-comparison': role,
-    'data-verdict': speed.verdict,
-    'data-clinically-meaningful': String(speed.clinically_meaningful),
-  });
-  article.append(
-    element('h4', {}, `${title}: ${comparison.from_date} → ${comparison.to_date}`),
-    element('p', { class: 'verdict', 'data-field': 'speed-words' }, speed.words),
-  );
-  const meaning = element(
-    'p',
-    { 'data-field': 'clinically-meaningful' },
-    speed.clinically_meaningful ? 'Clinically meaningful change in walking speed.' : 'Not a clinically meaningful change in walking speed.',
-  );
-  meaning.append(' ', citations(speed.sources, sources));
-  article.append(meaning);
+  const article = element('article', { class: 'comparison', 'data-comparison': role });
+  article.append(element('h4', {}, `${title} (${VISIT_TESTS[comparison.test] ?? comparison.test}): ${comparison.from_date} → ${comparison.to_date}`));
+  if (speed) {
+    article.classList.toggle('meaningful', speed.clinically_meaningful);
+    Object.assign(article.dataset, { verdict: speed.verdict, clinicallyMeaningful: String(speed.clinically_meaningful) });
+    const meaning = element(
+      'p',
+      { 'data-field': 'clinically-meaningful' },
+      speed.clinically_meaningful ? 'Clinically meaningful change in walking speed.' : 'Not a clinically meaningful change in walking speed.',
+    );
+    meaning.append(' ', citations(speed.sources, sources));
+    article.append(element('p', { class: 'verdict', 'data-field': 'speed-words' }, speed.words), meaning);
+  } else {
+    article.append(element('p', { class: 'verdict' }, 'Walking speed is missing from one of the two visits.'));
+  }
   const metrics = element('ul', { class: 'metrics' });
   for (const metric of comparison.metrics) {
-    metrics.append(element('li', { 'data-metric': metric.metric, 'data-detectable': String(metric.detectable) }, metric.words));
+    const item = element('li', { 'data-metric': metric.metric }, metric.words);
+    if (typeof metric.detectable === 'boolean') item.dataset.detectable = String(metric.detectable);
+    metrics.append(item);
   }
   article.append(metrics);
   return article;
@@ -154,7 +159,7 @@ async function showPatient() {
   const comparisons = [
     ['since-previous', 'Since the previous visit', trend.since_previous],
     ['since-first', 'Since the first visit', trend.since_first],
-  ].filter(([, , comparison]) => comparison);
+  ].filter(([, , comparison]) => comparison != null);
   $('#changes').replaceChildren(...comparisons.map(([role, title, comparison]) => comparisonView(role, title, comparison, trend.sources)));
   $('#change-empty').hidden = comparisons.length > 0;
   const views = trend.series.map(trendView);
