@@ -49,5 +49,5 @@ async function enableOffline() {
 
 notice.querySelector('button').addEventListener('click', () => window.location.reload());
 const filing = new FilingPanel(document.getElementById('filing'));
-analyzer.addEventListener('shankgait-result', (event) => filing.offer(event.detail.result));
+analyzer.addEventListener('shankgait-result', (event) => filing.offer(event.detail));
 enableOffline();

@@ -2,14 +2,14 @@
 // page (live.js): once an analysis result is on screen, pick a patient (or
 // create one by its code), the visit's date, test and notes, and file it in
 // the patients' store (pkg/patients/store.js). The visit's summary is the
-// core's (`ShankGait.visitSummary`); nothing is computed here.
+// core's, made with the analysis (the `shankgait-result` event's
+// `visitSummary`); nothing is computed here.
 //
 // A trial-length walk keeps its whole result; a free-living recording keeps
 // only its summary and per-day outcomes (it can hold 100 000 strides).
 
-import { ShankGait } from './pkg/index.js';
 import { element } from './pkg/dom.js';
-import { PatientStore, POPULATIONS, VISIT_TESTS } from './pkg/patients/store.js';
+import { PatientStore, VISIT_TESTS } from './pkg/patients/store.js';
 import { isFreeLiving } from './pkg/free-living.js';
 import { legsOf } from './pkg/report.js';
 
@@ -49,8 +49,8 @@ export class FilingPanel {
     this.container = container;
     this.testFor = testFor;
     this.result = null;
+    this.visitSummary = null;
     this.storeReady = PatientStore.open();
-    this.gait = null;
     this.build();
   }
 
@@ -62,12 +62,7 @@ export class FilingPanel {
     };
     this.patientSelect = element('select', { name: 'patient' });
     this.codeInput = element('input', { name: 'code', autocomplete: 'off', spellcheck: 'false', maxlength: '64' });
-    this.populationSelect = select('population', POPULATIONS);
-    this.newPatientFields = element('div', { class: 'grid' });
-    this.newPatientFields.append(
-      labelled('New patient code (a pseudonym, no name)', this.codeInput),
-      labelled('Population (for the change thresholds)', this.populationSelect),
-    );
+    this.newPatientFields = labelled('New patient code (a pseudonym, no name)', this.codeInput);
     this.dateInput = element('input', { name: 'date', type: 'date', required: '' });
     this.testSelect = select('test', VISIT_TESTS);
     this.notesInput = element('textarea', { name: 'notes', rows: '2' });
@@ -95,10 +90,19 @@ export class FilingPanel {
     this.newPatientFields.hidden = this.patientSelect.value !== NEW_PATIENT;
   }
 
-  /** Offer the panel for a result just shown. */
-  async offer(result) {
+  /**
+   * Offer the panel for a result just shown.
+   * @param {{result: object, visitSummary: object|null}} detail the `shankgait-result` event's.
+   */
+  async offer({ result, visitSummary }) {
     this.result = result;
+    this.visitSummary = visitSummary;
     this.container.hidden = false;
+    if (!visitSummary) {
+      this.fileButton.disabled = true;
+      this.setStatus('This analysis has no valid stride: there is nothing to file under a patient.', { error: true });
+      return;
+    }
     let patients;
     try {
       patients = await (await this.storeReady).patients();
@@ -131,13 +135,16 @@ export class FilingPanel {
     this.fileButton.disabled = true;
     this.setStatus('Filing…');
     try {
-      this.gait ??= new ShankGait();
       const test = this.testSelect.value;
-      const summary = await this.gait.visitSummary(this.result);
       const store = await this.storeReady;
-      const newPatient =
-        this.patientSelect.value === NEW_PATIENT ? { code: this.codeInput.value, population: this.populationSelect.value } : undefined;
-      const visit = { date: this.dateInput.value, test, notes: this.notesInput.value.trim(), summary, ...storedPart(this.result, test) };
+      const newPatient = this.patientSelect.value === NEW_PATIENT ? { code: this.codeInput.value } : undefined;
+      const visit = {
+        date: this.dateInput.value,
+        test,
+        notes: this.notesInput.value.trim(),
+        summary: this.visitSummary,
+        ...storedPart(this.result, test),
+      };
       if (!newPatient) visit.patient = this.patientSelect.value;
       const { patient } = await store.addVisit(visit, newPatient);
       if (newPatient) {

@@ -609,7 +609,7 @@ $('#clear-trials').addEventListener('click', () => {
 });
 $('#analyzer').addEventListener('shankgait-result', (event) => reportProtocol(event.detail.result).catch((error) => showError(error.message)));
 const filing = new FilingPanel($('#filing'), { testFor: () => ($('#protocol').value === 'tenmwt' ? '10mwt' : 'free-walk') });
-$('#analyzer').addEventListener('shankgait-result', (event) => filing.offer(event.detail.result));
+$('#analyzer').addEventListener('shankgait-result', (event) => filing.offer(event.detail));
 for (const leg of LEGS) sensorCard(leg).querySelector('.pick').addEventListener('click', () => choose(leg));
 $('#start').addEventListener('click', startRecording);
 $('#stop').addEventListener('click', stopRecording);

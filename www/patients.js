@@ -32,7 +32,6 @@ function showError(message) {
 /** Run an action of the page; a failure is shown, never left unhandled. */
 const guarded = (action) => (...args) => action(...args).catch((error) => showError(error.message));
 
-const populationOptions = () => Object.entries(POPULATIONS).map(([value, label]) => new Option(label, value));
 const openPatientId = () => decodeURIComponent(window.location.hash.slice(1));
 
 /** Counts the list's redraws, so that a slow one never overwrites a newer search's. */
@@ -140,9 +139,9 @@ async function showPatient() {
   if (!patient) return;
   card.dataset.patient = patient.id;
   $('[data-field=code]').textContent = patient.code;
-  $('#population').value = patient.population;
-  $('[data-field=population-printed]').textContent = `Population for the thresholds: ${POPULATIONS[patient.population]}. ${patient.notes}`;
+  $('[data-field=population]').textContent = `Thresholds: ${POPULATIONS[patient.population]}.`;
   $('#patient-notes').value = patient.notes;
+  $('[data-field=notes-printed]').textContent = patient.notes;
   const visits = await store.visits(patient.id);
   const deleteVisit = async (visit) => {
     if (!confirm(`Delete the visit of ${visit.date} from this device?`)) return;
@@ -177,11 +176,7 @@ async function refresh() {
 
 async function createPatient() {
   const store = await storeReady;
-  const patient = await store.createPatient({
-    code: $('#new-code').value,
-    population: $('#new-population').value,
-    notes: $('#new-notes').value.trim(),
-  });
+  const patient = await store.createPatient({ code: $('#new-code').value, notes: $('#new-notes').value.trim() });
   $('#new-code').value = '';
   $('#new-notes').value = '';
   window.location.hash = encodeURIComponent(patient.id);
@@ -222,11 +217,8 @@ async function importFile(input) {
   await refresh();
 }
 
-$('#new-population').append(...populationOptions());
-$('#population').append(...populationOptions());
 $('#search').addEventListener('input', guarded(showList));
 $('#create-patient').addEventListener('click', guarded(createPatient));
-$('#population').addEventListener('change', guarded(() => updatePatient({ population: $('#population').value })));
 $('#patient-notes').addEventListener('change', guarded(() => updatePatient({ notes: $('#patient-notes').value.trim() })));
 $('#delete-patient').addEventListener('click', guarded(deletePatient));
 $('#export-patient').addEventListener('click', guarded(() => exportPatients([openPatientId()], `patient-${$('[data-field=code]').textContent}`)));

@@ -3,15 +3,15 @@
 // (pkg/live/store.js), plus the one file format that backs them up or moves
 // them to another tablet.
 //
-// Nothing here estimates: a visit keeps the core's own `visitSummary` of its
-// result (src/wasm.rs), computed by the page when it files the visit, and
-// the comparison across visits is asked of the core again (`compareVisits`).
+// Nothing here estimates: a visit keeps the core's own summary of its
+// analysis (the `visitSummary` every analysis comes with, src/longitudinal.rs),
+// and the comparison across visits is asked of the core (`compareVisits`).
 //
 // Schema (database `shankgait-patients`, version 1):
 //   patients  key id: {id, code, notes, population, created_ms}; `code` is the
 //             clinic's pseudonym (no name is asked for), unique on this device
-//             (index `code`); `population` ("stroke" | "older-adults") picks the
-//             thresholds the comparison judges change against
+//             (index `code`); `population` (`POPULATIONS`: "stroke" for now) picks
+//             the thresholds the comparison judges change against
 //   visits    key id: {id, patient, date: "YYYY-MM-DD", test, notes, filed_ms,
 //             summary, result?, days?} (index `patient`); `result` is the whole
 //             analysis result of a trial-length walk; a free-living recording
@@ -40,8 +40,11 @@ export const VISIT_TESTS = {
   treadmill: 'Treadmill',
   'free-living': 'Free living',
 };
-/** The populations the comparison has thresholds for; the first is the default. */
-export const POPULATIONS = { stroke: 'Stroke', 'older-adults': 'Older adults' };
+/**
+ * The populations the core has published thresholds for (src/longitudinal.rs
+ * `Population`), value → words; the first is the default.
+ */
+export const POPULATIONS = { stroke: 'after stroke' };
 const DEFAULT_POPULATION = 'stroke';
 
 /** A request or transaction as a Promise; a full disk says so in words. */

@@ -154,7 +154,7 @@ test('importing the same export twice adds its visits once; a patient already he
   const page = await openPage(browser.context, 'patients.html');
   const outcome = await inStore(page, async (store, module, clear, visit) => {
     await clear();
-    const patient = await store.createPatient({ code: 'D-4', population: 'older-adults' });
+    const patient = await store.createPatient({ code: 'D-4', notes: 'right hemiparesis' });
     await store.addVisit(visit(patient.id, '2026-01-05'));
     await store.addVisit(visit(patient.id, '2026-01-12'));
     const text = JSON.stringify(await store.exportPatients([patient.id]));
@@ -175,7 +175,7 @@ test('importing the same export twice adds its visits once; a patient already he
       merged,
       patients: (await store.patients()).length,
       visits: (await store.visits(restored.id)).map((v) => v.date),
-      population: restored.population,
+      notes: restored.notes,
       sameId: restored.id === patient.id,
     };
   });
@@ -185,7 +185,7 @@ test('importing the same export twice adds its visits once; a patient already he
   assert.deepEqual(outcome.merged, { patients: 1, visitsAdded: 1, visitsPresent: 2 });
   assert.equal(outcome.patients, 1);
   assert.deepEqual(outcome.visits, ['2026-01-05', '2026-01-12', '2026-01-19']);
-  assert.equal(outcome.population, 'older-adults');
+  assert.equal(outcome.notes, 'right hemiparesis');
   assert.ok(outcome.sameId);
   await page.close();
 });
@@ -256,7 +256,7 @@ test('three walks a week apart filed under one patient: the trend shows each, an
   assert.ok(metrics.length >= 3, metrics.join(', '));
   await page.locator('.trend[data-metric=speed_both] canvas').waitFor();
   const speeds = await page
-    .locator('.trend[data-metric=speed_both] tbody tr')
+    .locator('.trend[data-metric=speed_both] .trend-values tbody tr')
     .evaluateAll((rows) => rows.map((row) => ({ visit: row.dataset.visit, value: Number(row.dataset.value), sd: Number(row.dataset.sd) })));
   assert.deepEqual(speeds.map((point) => point.visit), visits.map((visit) => visit.id));
   WALKS.forEach((walk, i) => assert.ok(Math.abs(speeds[i].value - Number(walk.speed)) < 0.1, `visit ${i + 1}: ${speeds[i].value} m/s`));
