@@ -96,6 +96,29 @@ function comparisonView(role, title, comparison, sources) {
   return article;
 }
 
+/** The core's thresholds of change in walking speed, each with its source. */
+function thresholdsView({ mcid_mps, mcid_source, mdc_bands, mdc_source, category_source }, sources) {
+  const paragraph = element('p', { 'data-field': 'thresholds' });
+  let lower = null;
+  const bands = mdc_bands.map(({ below_mps, mdc_mps }) => {
+    let range = `at ${formatNumber(lower, 1)}–${formatNumber(below_mps, 1)} m/s`;
+    if (lower == null) range = `below ${formatNumber(below_mps, 1)} m/s`;
+    if (below_mps == null) range = lower == null ? 'at any speed' : `above ${formatNumber(lower, 1)} m/s`;
+    lower = below_mps;
+    return `${formatNumber(mdc_mps, 2)} m/s ${range}`;
+  });
+  paragraph.append(
+    `Walking speed: a change is clinically meaningful beyond ${formatNumber(mcid_mps, 2)} m/s (MCID)`,
+    citations([mcid_source], sources),
+    `, or when it moves the person to another ambulation category`,
+    citations([category_source], sources),
+    `; it is detectable beyond the MDC for the earlier speed: ${bands.join(', ')}`,
+    citations([mdc_source], sources),
+    '.',
+  );
+  return paragraph;
+}
+
 /** One trend series: its chart and the numbers plotted, as a table. */
 function trendView(series) {
   const figure = element('figure', { class: 'trend', 'data-metric': series.metric });
@@ -161,6 +184,7 @@ async function showPatient() {
   ].filter(([, , comparison]) => comparison != null);
   $('#changes').replaceChildren(...comparisons.map(([role, title, comparison]) => comparisonView(role, title, comparison, trend.sources)));
   $('#change-empty').hidden = comparisons.length > 0;
+  $('#thresholds').replaceChildren(thresholdsView(trend.thresholds, trend.sources));
   const views = trend.series.map(trendView);
   $('#trends').replaceChildren(...views.map((view) => view.figure));
   charts = views.map((view) => view.draw());

@@ -244,9 +244,11 @@ test('three walks a week apart filed under one patient: the trend shows each, an
   assert.ok((await sincePrevious.locator('[data-field=speed-words]').textContent()).length > 0);
   assert.ok(MEANINGFUL_VERDICTS.includes(await page.locator('[data-comparison=since-first]').getAttribute('data-verdict')));
 
-  // Every cited source is listed with its citation.
-  const cited = await sincePrevious.locator('[data-source]').evaluateAll((links) => links.map((link) => link.dataset.source));
-  assert.ok(cited.length > 0);
+  // Every source cited (by the verdicts and the thresholds) is listed with its citation.
+  assert.ok((await sincePrevious.locator('a[data-source]').count()) > 0);
+  assert.match(await page.locator('[data-field=thresholds]').textContent(), /beyond 0\.\d+ m\/s \(MCID\)/);
+  const cited = await page.locator('#changes a[data-source], #thresholds a[data-source]').evaluateAll((links) => links.map((link) => link.dataset.source));
+  assert.ok(cited.length >= 4, cited.join(', '));
   for (const key of cited) assert.ok((await page.locator(`#sources [data-source="${key}"]`).textContent()).length > 10, key);
 
   // The trend: a chart and a value per visit, for speed, stride length and cadence at least.
