@@ -4,7 +4,8 @@
 // under one patient give a trend whose last change the core calls clinically
 // meaningful; the export restores every visit on a fresh browser profile;
 // deleting the patient leaves no record of it in any IndexedDB database;
-// a live session (fake sensors, tests/web/fixtures) is filed after Stop.
+// a live session (fake sensors, tests/web/fixtures) is filed after Stop; a
+// free-living recording keeps its summary and days, not its strides.
 
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
@@ -381,6 +382,33 @@ test('a live 10-metre walk is filed after Stop as a 10MWT visit with its whole r
   assert.equal(visits.length, 1);
   assert.equal(visits[0].test, '10mwt');
   assert.ok(visits[0].summary && visits[0].result.legs.left.strides.length > 0);
+  await inStore(page, async (store, module, clear) => clear());
+  assert.deepEqual(pageErrors, []);
+  await page.close();
+});
+
+test('an hour of free living is filed with its summary and per-day outcomes only, not its strides', { timeout: 120_000 }, async () => {
+  const csv = join(scratch.dir, 'free-living.csv');
+  cli('simulate', '--free-living', '--hours', '1', '--rate', '50', '--seed', '34', '--out', csv);
+  const page = await openPage(browser.context, 'index.html');
+  await inStore(page, async (store, module, clear) => clear());
+  await page.locator('shank-gait-analyzer input[type=file]').setInputFiles(csv);
+  await page.locator('shank-gait-analyzer [data-role=analyze]:not([disabled])').click();
+  await page.locator('shank-gait-analyzer [data-role=results]:not([hidden])').waitFor({ timeout: 60_000 });
+  const panel = page.locator('#filing');
+  await panel.locator('[data-role=file-visit]:not([disabled])').waitFor();
+  await panel.getByLabel('New patient code (a pseudonym, no name)').fill('F-1');
+  await panel.getByLabel('Test').selectOption('free-living');
+  assert.match(await fileVisit(panel), /^Filed under F-1/);
+  const [visit] = await inStore(page, async (store) => store.visits((await store.patients('F-1'))[0].id));
+  const shown = await page.evaluate(() => document.querySelector('shank-gait-analyzer').result);
+  assert.equal(visit.test, 'free-living');
+  assert.equal(visit.result, undefined);
+  assert.ok(visit.summary.speed_mps.n > 0);
+  for (const leg of ['left', 'right']) {
+    assert.ok(shown.legs[leg].real_world.per_day.length > 0);
+    assert.deepEqual(visit.days[leg], shown.legs[leg].real_world.per_day, leg);
+  }
   await inStore(page, async (store, module, clear) => clear());
   assert.deepEqual(pageErrors, []);
   await page.close();
