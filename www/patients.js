@@ -150,7 +150,11 @@ function visitRow(visit, onDelete) {
   return row;
 }
 
+/** Counts the patient view's redraws, so that only the newest one draws charts. */
+let patientDraw = 0;
+
 async function showPatient() {
+  const draw = ++patientDraw;
   const id = openPatientId();
   const card = $('#patient-card');
   for (const chart of charts) chart.destroy();
@@ -177,7 +181,7 @@ async function showPatient() {
     visits.map(({ id: visitId, date, test, summary }) => ({ id: visitId, date, test, summary })),
     patient.population,
   );
-  if (openPatientId() !== patient.id) return; // another patient was opened meanwhile
+  if (draw !== patientDraw) return; // a newer redraw (another patient, an edit) took over
   const comparisons = [
     ['since-previous', 'Since the previous visit', trend.since_previous],
     ['since-first', 'Since the first visit', trend.since_first],
@@ -187,10 +191,15 @@ async function showPatient() {
   $('#thresholds').replaceChildren(thresholdsView(trend.thresholds, trend.sources));
   const views = trend.series.map(trendView);
   $('#trends').replaceChildren(...views.map((view) => view.figure));
-  charts = views.map((view) => view.draw());
   $('#sources').replaceChildren(
     ...trend.sources.map((source) => element('li', { id: `source-${source.key}`, 'data-source': source.key }, source.citation)),
   );
+  // One chart per task, so that a dozen charts never block the page at once.
+  for (const view of views) {
+    await new Promise((resolve) => setTimeout(resolve));
+    if (draw !== patientDraw) return;
+    charts.push(view.draw());
+  }
 }
 
 async function refresh() {

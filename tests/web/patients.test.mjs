@@ -232,8 +232,17 @@ test('three walks a week apart filed under one patient: the trend shows each, an
   await inStore(page, async (store, module, clear) => clear());
   for (const [i, walk] of WALKS.entries()) await analyseAndFile(page, walk, { newPatient: i === 0 });
 
+  // The patients page's main-thread tasks, from its first script on.
+  await page.addInitScript(() => {
+    window.__longTasks = [];
+    new PerformanceObserver((list) => window.__longTasks.push(...list.getEntries().map((entry) => entry.duration))).observe({ type: 'longtask' });
+  });
   await page.locator('#filing a', { hasText: 'See the patient’s visits' }).click();
   await page.locator('#patient-card:not([hidden]) [data-comparison=since-previous]').waitFor();
+  await page.locator('.trend canvas').last().waitFor();
+  const longTasks = await page.evaluate(() => window.__longTasks);
+  console.log(`patients page long tasks: ${JSON.stringify(longTasks)}`);
+  assert.deepEqual(longTasks, [], 'no main-thread task over 50 ms while the patient and a dozen trend charts are drawn');
   assert.equal(await page.locator('[data-field=code]').textContent(), CODE);
   assert.deepEqual(await page.locator('#visits tbody td:first-child').allTextContents(), WALKS.map((walk) => walk.date));
 
