@@ -43,7 +43,7 @@ export class FilingPanel {
    * @param {HTMLElement} container an empty, hidden section the panel fills.
    * @param {{testFor?: (result: object) => string}} [options] the test a new
    *   visit starts with (by default a 10-metre walk test, free living for a
-   *   result with days).
+   *   recording of days).
    */
   constructor(container, { testFor = (result) => (isFreeLiving(result) ? 'free-living' : '10mwt') } = {}) {
     this.container = container;

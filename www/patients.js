@@ -128,11 +128,16 @@ function trendView(series) {
   const decimals = decimalsFor(series.unit);
   table.append(element('thead'));
   table.tHead.append(element('tr'));
-  table.tHead.rows[0].append(element('th', {}, 'Visit'), element('th', {}, 'Mean'), element('th', {}, 'SD'));
+  table.tHead.rows[0].append(element('th', {}, 'Visit'), element('th', {}, 'Test'), element('th', {}, 'Mean'), element('th', {}, 'SD'));
   const body = element('tbody');
   for (const point of series.points) {
     const row = element('tr', { 'data-visit': point.visit_id, 'data-value': point.value ?? '', 'data-sd': point.sd ?? '' });
-    row.append(element('td', {}, point.date), element('td', {}, formatNumber(point.value, decimals)), element('td', {}, formatNumber(point.sd, decimals)));
+    row.append(
+      element('td', {}, point.date),
+      element('td', {}, VISIT_TESTS[point.test] ?? point.test),
+      element('td', {}, formatNumber(point.value, decimals)),
+      element('td', {}, formatNumber(point.sd, decimals)),
+    );
     body.append(row);
   }
   table.append(body);
@@ -162,7 +167,6 @@ async function showPatient() {
   const store = await storeReady;
   const patient = id ? await store.patient(id) : null;
   card.hidden = !patient;
-  document.body.classList.toggle('patient-open', Boolean(patient));
   if (!patient) return;
   card.dataset.patient = patient.id;
   $('[data-field=code]').textContent = patient.code;
@@ -176,6 +180,7 @@ async function showPatient() {
     await refresh();
   };
   $('#visits tbody').replaceChildren(...visits.map((visit) => visitRow(visit, deleteVisit)));
+  $('#visits-empty').hidden = visits.length > 0;
 
   const trend = await gait.compareVisits(
     visits.map(({ id: visitId, date, test, summary }) => ({ id: visitId, date, test, summary })),
