@@ -263,5 +263,6 @@ $('#export-patient').addEventListener('click', guarded(() => exportPatients([ope
 $('#export-all').addEventListener('click', guarded(() => exportPatients(undefined, 'patients')));
 $('#import').addEventListener('change', guarded((event) => importFile(event.target)));
 $('#print').addEventListener('click', () => window.print());
+window.addEventListener('beforeprint', () => ($('[data-field=printed-on]').textContent = `Report printed on ${today()}.`));
 window.addEventListener('hashchange', guarded(refresh));
 refresh().catch((error) => showError(`The patients’ store is unavailable: ${error.message}`));

@@ -106,6 +106,22 @@ test('search finds patients by code or notes, in any case, and a code is used on
   await page.close();
 });
 
+test('deleting a visit removes it and only it', async () => {
+  const page = await openPage(browser.context, 'patients.html');
+  const left = await inStore(page, async (store, module, clear, visit) => {
+    await clear();
+    const patient = await store.createPatient({ code: 'V-1' });
+    const { visit: first } = await store.addVisit(visit(patient.id, '2026-01-05'));
+    await store.addVisit(visit(patient.id, '2026-01-12'));
+    await store.deleteVisit(first.id);
+    const dates = (await store.visits(patient.id)).map((v) => v.date);
+    await clear();
+    return dates;
+  });
+  assert.deepEqual(left, ['2026-01-12']);
+  await page.close();
+});
+
 test('a bad import file is refused with a message naming the problem, and nothing of it is written', async () => {
   const page = await openPage(browser.context, 'patients.html');
   const outcome = await inStore(page, async (store, module, clear) => {
