@@ -125,7 +125,8 @@ function visitProblems(visit, where) {
     problems.push(`${where}.test must be one of ${Object.keys(VISIT_TESTS).join(', ')} (found ${JSON.stringify(visit.test)})`);
   }
   if (visit.notes != null && typeof visit.notes !== 'string') problems.push(`${where}.notes must be text`);
-  if (typeof visit.summary !== 'object' || visit.summary === null) problems.push(`${where}.summary is missing`);
+  // The summary's layout is the core's; its version is what tells one.
+  if (!Number.isInteger(visit.summary?.summary_version)) problems.push(`${where}.summary is not a shankgait visit summary (no summary_version)`);
   return problems;
 }
 

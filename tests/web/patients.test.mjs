@@ -67,7 +67,7 @@ async function inStore(page, body, arg) {
     const clear = async () => {
       for (const patient of await store.patients()) await store.deletePatient(patient.id);
     };
-    const visit = (patient, date, notes = '') => ({ patient, date, test: '10mwt', notes, summary: { marker: date } });
+    const visit = (patient, date, notes = '') => ({ patient, date, test: '10mwt', notes, summary: { summary_version: 1, marker: date } });
     return (${body})(store, module, clear, visit, ${JSON.stringify(arg ?? null)});
   })()`);
 }
@@ -126,13 +126,14 @@ test('a bad import file is refused with a message naming the problem, and nothin
   const page = await openPage(browser.context, 'patients.html');
   const outcome = await inStore(page, async (store, module, clear) => {
     await clear();
-    const good = { id: 'p-good', code: 'GOOD', visits: [{ id: 'v1', date: '2026-02-01', test: '10mwt', summary: {} }] };
+    const good = { id: 'p-good', code: 'GOOD', visits: [{ id: 'v1', date: '2026-02-01', test: '10mwt', summary: { summary_version: 1 } }] };
     const bad = {
       id: 'p-bad',
       code: 'BAD',
       visits: [
-        { id: 'v2', date: '2026-02-30', test: '10mwt', summary: {} },
-        { id: 'v3', date: '2026-02-03', test: 'sprint', summary: {} },
+        { id: 'v2', date: '2026-02-30', test: '10mwt', summary: { summary_version: 1 } },
+        { id: 'v3', date: '2026-02-03', test: 'sprint', summary: { summary_version: 1 } },
+        { id: 'v4', date: '2026-02-04', test: 'treadmill', summary: { speed_mps: 1 } },
       ],
     };
     const file = (fields) => JSON.stringify({ format: module.EXPORT_FORMAT, version: 1, ...fields });
@@ -161,6 +162,7 @@ test('a bad import file is refused with a message naming the problem, and nothin
   assert.match(messages.badVisits, /nothing was changed/);
   assert.match(messages.badVisits, /patients\[1\]\.visits\[0\]\.date must be a date written YYYY-MM-DD \(found "2026-02-30"\)/);
   assert.match(messages.badVisits, /patients\[1\]\.visits\[1\]\.test must be one of 10mwt, free-walk, treadmill, free-living \(found "sprint"\)/);
+  assert.match(messages.badVisits, /patients\[1\]\.visits\[2\]\.summary is not a shankgait visit summary/);
   assert.match(messages.repeatedVisit, /visit id "v1" appears more than once/);
   // The valid first patient of the bad file was not written either.
   assert.equal(outcome.left, 0);
@@ -183,7 +185,7 @@ test('importing the same export twice adds its visits once; a patient already he
     // The same code under another id (filed on another tablet): merged.
     const other = JSON.parse(text);
     other.patients[0].id = 'from-another-tablet';
-    other.patients[0].visits.push({ id: 'v-new', date: '2026-01-19', test: 'treadmill', summary: {} });
+    other.patients[0].visits.push({ id: 'v-new', date: '2026-01-19', test: 'treadmill', summary: { summary_version: 1 } });
     const merged = await store.importPatients(JSON.stringify(other));
     return {
       again,
