@@ -242,20 +242,27 @@ export class PatientStore {
     if (problems.length) throw new Error(`The visit cannot be filed: ${problems.join('; ')}.`);
     const created = newPatient && patientRecord({ ...newPatient, id: crypto.randomUUID(), code: cleanCode(newPatient.code) });
     const transaction = this.db.transaction(['patients', 'visits'], 'readwrite');
+    const committed = settled(transaction);
     const patients = transaction.objectStore('patients');
     let patient = created;
-    if (created) {
-      patients.add(created);
-    } else {
-      patient = await settled(patients.get(visit.patient));
-      if (!patient) {
-        transaction.abort();
-        throw new Error('This patient is no longer on this device.');
+    let record;
+    try {
+      if (created) {
+        patients.add(created);
+      } else {
+        patient = await settled(patients.get(visit.patient));
+        if (!patient) throw new Error('This patient is no longer on this device.');
       }
+      record = { notes: '', ...visit, patient: patient.id, id: crypto.randomUUID(), filed_ms: Date.now() };
+      // Throws at once for a record that cannot be stored (DataCloneError).
+      transaction.objectStore('visits').add(record);
+    } catch (error) {
+      // Nothing of the filing is kept: not the patient created with it.
+      transaction.abort();
+      committed.catch(() => undefined);
+      throw storageError(error);
     }
-    const record = { notes: '', ...visit, patient: patient.id, id: crypto.randomUUID(), filed_ms: Date.now() };
-    transaction.objectStore('visits').add(record);
-    await settled(transaction);
+    await committed;
     return { patient, visit: record };
   }
 

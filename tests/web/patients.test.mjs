@@ -122,6 +122,22 @@ test('deleting a visit removes it and only it', async () => {
   await page.close();
 });
 
+test('a visit that cannot be stored is not filed, and the new patient filed with it is not created either', async () => {
+  const page = await openPage(browser.context, 'patients.html');
+  const outcome = await inStore(page, async (store, module, clear, visit) => {
+    await clear();
+    const unstorable = { ...visit(undefined, '2026-01-05'), result: { legs: {}, read: () => 1 } };
+    const message = await store.addVisit(unstorable, { code: 'Q-1' }).then(
+      () => 'filed',
+      (error) => error.message,
+    );
+    return { message, patients: (await store.patients()).length };
+  });
+  assert.match(outcome.message, /could not be cloned/);
+  assert.equal(outcome.patients, 0);
+  await page.close();
+});
+
 test('a bad import file is refused with a message naming the problem, and nothing of it is written', async () => {
   const page = await openPage(browser.context, 'patients.html');
   const outcome = await inStore(page, async (store, module, clear) => {
