@@ -138,6 +138,31 @@ test('a visit that cannot be stored is not filed, and the new patient filed with
   await page.close();
 });
 
+test('a full disk is said in words, and nothing of the filing is kept', async () => {
+  const page = await openPage(browser.context, 'patients.html');
+  await inStore(page, async (store, module, clear) => clear());
+  const cdp = await browser.context.newCDPSession(page);
+  await cdp.send('Storage.overrideQuotaForOrigin', { origin: server.origin, quotaSize: 2 * 1024 * 1024 });
+  try {
+    const outcome = await inStore(page, async (store, module, clear, visit) => {
+      // Random bytes: IndexedDB compresses large values, a repeated letter would fit.
+      const padding = new Uint8Array(8 * 1024 * 1024);
+      for (let i = 0; i < padding.length; i += 65536) crypto.getRandomValues(padding.subarray(i, i + 65536));
+      const big = { ...visit(undefined, '2026-01-05'), result: { legs: {}, padding } };
+      const message = await store.addVisit(big, { code: 'FULL-1' }).then(
+        () => 'filed',
+        (error) => error.message,
+      );
+      return { message, patients: (await store.patients()).length };
+    });
+    assert.match(outcome.message, /no room left for the patients’ records: nothing was saved/);
+    assert.equal(outcome.patients, 0);
+  } finally {
+    await cdp.send('Storage.overrideQuotaForOrigin', { origin: server.origin });
+  }
+  await page.close();
+});
+
 test('a bad import file is refused with a message naming the problem, and nothing of it is written', async () => {
   const page = await openPage(browser.context, 'patients.html');
   const outcome = await inStore(page, async (store, module, clear) => {
