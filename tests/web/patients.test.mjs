@@ -139,11 +139,14 @@ test('a visit that cannot be stored is not filed, and the new patient filed with
 });
 
 test('a full disk is said in words, and nothing of the filing is kept', async () => {
-  const page = await openPage(browser.context, 'patients.html');
-  await inStore(page, async (store, module, clear) => clear());
-  const cdp = await browser.context.newCDPSession(page);
-  await cdp.send('Storage.overrideQuotaForOrigin', { origin: server.origin, quotaSize: 2 * 1024 * 1024 });
+  // A fresh profile whose quota is cut before the page first stores anything
+  // (Chromium reads an origin's quota when its storage is first used).
+  const fresh = await startBrowser({ serviceWorkers: 'block' });
   try {
+    const page = await fresh.context.newPage();
+    const cdp = await fresh.context.newCDPSession(page);
+    await cdp.send('Storage.overrideQuotaForOrigin', { origin: server.origin, quotaSize: 2 * 1024 * 1024 });
+    await page.goto(`${server.origin}/patients.html`);
     const outcome = await inStore(page, async (store, module, clear, visit) => {
       // Random bytes: IndexedDB compresses large values, a repeated letter would fit.
       const padding = new Uint8Array(8 * 1024 * 1024);
@@ -158,9 +161,8 @@ test('a full disk is said in words, and nothing of the filing is kept', async ()
     assert.match(outcome.message, /no room left for the patients’ records: nothing was saved/);
     assert.equal(outcome.patients, 0);
   } finally {
-    await cdp.send('Storage.overrideQuotaForOrigin', { origin: server.origin });
+    await fresh.close();
   }
-  await page.close();
 });
 
 test('a bad import file is refused with a message naming the problem, and nothing of it is written', async () => {
