@@ -267,6 +267,10 @@ async function analyseAndFile(page, walk, { newPatient }) {
   await page.locator('shank-gait-analyzer [data-role=results]:not([hidden])').waitFor();
   const panel = page.locator('#filing');
   await panel.locator('[data-role=file-visit]:not([disabled])').waitFor();
+  const small = await panel
+    .locator(':is(button, select, textarea, input)')
+    .evaluateAll((controls) => controls.filter((control) => control.offsetParent && control.getBoundingClientRect().height < 44).map((control) => control.name));
+  assert.deepEqual(small, [], 'filing controls under 44 px');
   if (newPatient) {
     await panel.getByLabel('Patient', { exact: true }).selectOption({ label: 'New patient…' });
     await panel.getByLabel('New patient code (a pseudonym, no name)').fill(CODE);
@@ -334,6 +338,15 @@ test('three walks a week apart filed under one patient: the trend shows each, an
   assert.deepEqual(speeds.map((point) => point.visit), visits.map((visit) => visit.id));
   WALKS.forEach((walk, i) => assert.ok(Math.abs(speeds[i].value - Number(walk.speed)) < 0.1, `visit ${i + 1}: ${speeds[i].value} m/s`));
   assert.ok(speeds.every((point) => point.sd > 0));
+
+  // Touch targets of a shared clinic tablet: every control at least 44 px high
+  // (the import's file input is inside its label, which is the target).
+  const small = await page
+    .locator('main :is(button, select, textarea, input:not([type=file]), summary, .file-button, .patient-list a)')
+    .evaluateAll((controls) =>
+      controls.filter((control) => control.offsetParent && control.getBoundingClientRect().height < 44).map((control) => control.outerHTML.slice(0, 80)),
+    );
+  assert.deepEqual(small, []);
 
   // The printed report keeps the patient, the changes and the trend, not the list and buttons.
   await page.emulateMedia({ media: 'print' });
