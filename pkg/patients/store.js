@@ -91,7 +91,7 @@ function isCalendarDate(text) {
 }
 
 /** Trim a patient code; rejects an empty one with a message for the form. */
-export function cleanCode(code) {
+function cleanCode(code) {
   const trimmed = String(code ?? '').trim();
   if (!trimmed) throw new Error('Enter a patient code (a pseudonym, not a name).');
   if (trimmed.length > 64) throw new Error('A patient code has at most 64 characters.');
@@ -134,7 +134,7 @@ function visitProblems(visit, where) {
  * The patients of an export file's text, validated; throws one Error listing
  * every problem found (the first ten) when the file cannot be imported.
  */
-export function parseExport(text) {
+function parseExport(text) {
   let file;
   try {
     file = JSON.parse(text);
