@@ -57,10 +57,15 @@ export async function smallTouchTargets(page, minimum = TOUCH_TARGET_PX) {
       for (const element of root.querySelectorAll('*')) if (element.shadowRoot) walk(element.shadowRoot);
     };
     walk(document);
-    /** A link whose block holds text beside it: an inline link in running text. */
+    /**
+     * A link whose block (the nearest ancestor not laid out inline) holds
+     * text beside it: an inline link in running text, such as a citation
+     * marker after a sentence.
+     */
     const inlineInText = (element) => {
       if (element.localName !== 'a' || getComputedStyle(element).display !== 'inline') return false;
-      const block = element.parentElement;
+      let block = element.parentElement;
+      while (block.parentElement && ['inline', 'contents'].includes(getComputedStyle(block).display)) block = block.parentElement;
       return block.textContent.trim().length > element.textContent.trim().length;
     };
     const describe = (element) => {
