@@ -35,6 +35,13 @@ function sampleIndex(trace, time_s) {
   return Number.isFinite(time_s) && index >= 0 && index < trace.omega_dps.length ? index : -1;
 }
 
+/**
+ * Samples of ω reduced to pixel columns in one task: about 12 ms the first
+ * time, before the JIT compiles the loop (0.6 µs a sample interpreted), and
+ * well under a millisecond after.
+ */
+const REDUCED_PER_TASK = 20_000;
+
 /** Diameter of an event marker on the ω plot, CSS px. */
 const MARKER_SIZE_PX = 8;
 
@@ -76,7 +83,7 @@ export async function omegaChart(container, leg, trace, legResult, superseded) {
   // closer than that merge into one on screen anyway (an hour holds 10 000
   // events, which would take a frame's time to draw as circles).
   let drawn = null;
-  const dataFor = (first, last, columns) => {
+  const dataFor = (first, last, columns, reduced = minMaxIndices(omega, first, last, columns)) => {
     drawn = { first, last, columns };
     const bands = Math.max(1, Math.floor(columns / (MARKER_SIZE_PX / 2)));
     const columnOf = (k) => Math.floor(((k - first) * bands) / Math.max(1, last - first));
@@ -84,7 +91,7 @@ export async function omegaChart(container, leg, trace, legResult, superseded) {
       indices.filter((k, i) => k >= first && k < last && (i === 0 || indices[i - 1] < first || columnOf(indices[i - 1]) !== columnOf(k))),
     );
     const ends = n > 0 ? [0, n - 1] : [];
-    const indices = mergeIndices(mergeIndices(minMaxIndices(omega, first, last, columns), [...new Set(shown)].sort((a, b) => a - b)), ends);
+    const indices = mergeIndices(mergeIndices(reduced, [...new Set(shown)].sort((a, b) => a - b)), ends);
     // How many samples are drawn, and of which span: for a test to see the
     // decimation and the zoom at work.
     Object.assign(container.dataset, { samplesDrawn: indices.length, samplesFrom: first, samplesTo: last });
@@ -98,8 +105,18 @@ export async function omegaChart(container, leg, trace, legResult, superseded) {
   const columns = (width) => Math.max(1, Math.round(width));
   let redrawing = false;
   // The whole trace, reduced once for the container's width (a little wider
-  // than the plot) and drawn again as it is when a zoom is reset.
-  const whole = dataFor(0, n, columns(container.clientWidth));
+  // than the plot) and drawn again as it is when a zoom is reset. An hour
+  // is reduced REDUCED_PER_TASK samples at a time, the page answering in
+  // between.
+  const wholeColumns = columns(container.clientWidth);
+  const columnsPerTask = Math.max(1, Math.floor((wholeColumns * REDUCED_PER_TASK) / Math.max(1, n)));
+  let reduced = [];
+  for (let column = 0; column < wholeColumns; column += columnsPerTask) {
+    const part = { fromColumn: column, toColumn: Math.min(wholeColumns, column + columnsPerTask) };
+    reduced = mergeIndices(reduced, minMaxIndices(omega, 0, n, wholeColumns, part));
+    if (column + columnsPerTask < wholeColumns && (await superseded())) return null;
+  }
+  const whole = dataFor(0, n, wholeColumns, reduced);
   const wholeDrawn = { ...drawn, dataset: { ...container.dataset } };
   if (await superseded()) return null;
   return responsiveChart(

@@ -12,18 +12,23 @@
  * with missing (NaN) samples also keeps its first one, so that the line
  * breaks there as it would at full resolution. With no more samples than
  * two per column every index is kept.
+ *
+ * `fromColumn`..`toColumn` scans only those columns (the first and last
+ * sample still kept), so that a long trace can be reduced a few columns
+ * at a time and the pieces merged (`mergeIndices`) into the same list.
  * @param {ArrayLike<number>} values
  * @param {number} first
  * @param {number} last one past the last index
  * @param {number} columns
+ * @param {{fromColumn?: number, toColumn?: number}} [part]
  * @returns {number[]}
  */
-export function minMaxIndices(values, first, last, columns) {
+export function minMaxIndices(values, first, last, columns, { fromColumn = 0, toColumn = columns } = {}) {
   const count = last - first;
   if (count <= 0) return [];
   if (count <= 2 * columns) return Array.from({ length: count }, (_, k) => first + k);
   const kept = [first];
-  for (let column = 0; column < columns; column += 1) {
+  for (let column = fromColumn; column < toColumn; column += 1) {
     const start = first + Math.floor((column * count) / columns);
     const end = first + Math.floor(((column + 1) * count) / columns);
     let low = -1;

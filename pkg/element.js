@@ -589,8 +589,10 @@ export class ShankGaitAnalyzer extends HTMLElement {
    * the stride table, each plot's data, each plot and the stride choice in
    * tasks of their own, so that the page answers between them (an hour of
    * walking draws 12 000 points and 10 000 event markers; at once that froze
-   * the page for half a second). The results are laid out but invisible
-   * (`rendering`) until the last piece, and then appear whole.
+   * the page for half a second). The numbers and tables appear together
+   * (laid out invisibly, `rendering`, until the stride table is in); each
+   * plot then appears as it is drawn, so that the browser hands one new
+   * canvas at a time to the compositor rather than five at once.
    */
   async renderResults(result, traces) {
     const rendering = Symbol('rendering');
@@ -602,6 +604,8 @@ export class ShankGaitAnalyzer extends HTMLElement {
       await nextTask();
       return this.rendering !== rendering;
     };
+    // The result's arrival (its copy out of the worker's message) was a task's work already.
+    if (await superseded()) return;
     const legs = legsOf(result);
     const sources = legs.map(([, legResult]) => legResult.source);
     const model = legs[0]?.[1].model ?? '–';
@@ -618,9 +622,9 @@ export class ShankGaitAnalyzer extends HTMLElement {
     this.freeLiving.render(freeLiving ? result : null);
     if (await superseded()) return;
     this.renderStrideTable();
+    results.classList.remove('rendering');
     if (!(await this.renderCharts(freeLiving ? null : result, traces, superseded))) return;
     this.renderProfileChoices(freeLiving ? null : result);
-    results.classList.remove('rendering');
   }
 
   renderHeadline(result) {

@@ -8,7 +8,7 @@
 
 import { statSync } from 'node:fs';
 import { basename } from 'node:path';
-import { startBrowser, startServer } from './harness.mjs';
+import { analyseInPage, mainThreadReport, startBrowser, startServer } from './harness.mjs';
 
 /** How often the JS heaps are sampled during the page's analysis, ms. */
 const HEAP_SAMPLE_INTERVAL_MS = 50;
@@ -130,26 +130,30 @@ try {
   const app = await browser.context.newPage();
   app.on('console', (message) => console.error(`console: ${message.text()}`));
   const probe = await memoryProbe(browser.context, app);
-  await app.goto(`${server.origin}/index.html`);
-  await app.locator('shank-gait-analyzer [data-role=models] option').first().waitFor({ state: 'attached' }); // worker started
-  await app.evaluate(() => {
-    window.longTasks = [];
-    new PerformanceObserver((list) => window.longTasks.push(...list.getEntries().map((e) => ({ start: e.startTime, ms: e.duration })))).observe({ type: 'longtask' });
-  });
-  const uiStart = Date.now();
-  await app.locator('shank-gait-analyzer input[type=file]').setInputFiles(file);
-  await app.locator('shank-gait-analyzer [data-role=analyze]:not([disabled])').click();
-  const heaps = await probe.peakHeaps(app.locator('shank-gait-analyzer [data-role=results]:not([hidden])').waitFor({ timeout: 1000 * Number(process.env.UI_TIMEOUT_S ?? 120) }));
-  const uiSeconds = (Date.now() - uiStart) / 1000;
+  const { pickedAt, shown } = await analyseInPage(app, server.origin, file, 1000 * Number(process.env.UI_TIMEOUT_S ?? 120));
+  const heaps = await probe.peakHeaps(shown);
+  const uiSeconds = (Date.now() - pickedAt) / 1000;
   const wasmBytes = await probe.wasmMemoryBytes();
-  const tasks = await app.evaluate(() => window.longTasks);
-  const longest = Math.max(0, ...tasks.map((t) => t.ms)).toFixed(0);
+  const mainThread = await mainThreadReport(app);
+  // Again where the browser composites on a GPU, as a tablet does (emulated
+  // in software): the main thread then no longer rasterises the plots.
+  const gpuBrowser = await startBrowser({ serviceWorkers: 'block', gpu: 'swiftshader' });
+  let gpuMainThread;
+  try {
+    const gpuPage = await gpuBrowser.context.newPage();
+    await (await analyseInPage(gpuPage, server.origin, file, 1000 * Number(process.env.UI_TIMEOUT_S ?? 120))).shown;
+    gpuMainThread = await mainThreadReport(gpuPage);
+  } finally {
+    await gpuBrowser.close();
+  }
 
   const best = Math.min(...runs.seconds);
   console.log(`file: ${basename(file)}, ${megabytes.toFixed(1)} MB, ${runs.strides} strides`);
   console.log(`runs (s): ${runs.seconds.map((s) => s.toFixed(2)).join(', ')}`);
   console.log(`best: ${best.toFixed(2)} s = ${(megabytes / best).toFixed(1)} MB/s`);
-  console.log(`page: file picked → results on screen in ${uiSeconds.toFixed(1)} s; longest main-thread task ${longest} ms`);
+  console.log(`page: file picked → results on screen in ${uiSeconds.toFixed(1)} s`);
+  console.log(`  software compositing (--disable-gpu): ${mainThread.line}`);
+  console.log(`  GPU compositing (SwiftShader): ${gpuMainThread.line}`);
   const bytes = megabytes * 1e6;
   const workerPeak = wasmBytes + heaps.worker.total;
   console.log(`memory of the page's analysis (${heaps.samples} samples every ${HEAP_SAMPLE_INTERVAL_MS} ms):`);

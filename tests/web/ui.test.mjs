@@ -71,6 +71,13 @@ test('a long trace is drawn from the extremes of each pixel column: every peak k
     assert.equal(Math.max(...inColumn), Math.max(...slice));
     assert.equal(Math.min(...inColumn), Math.min(...slice));
   }
+  // Reduced a few columns at a time (the page answering in between), the
+  // merged pieces are the same list.
+  let inPieces = [];
+  for (let from = 0; from < columns; from += 333) {
+    inPieces = mergeIndices(inPieces, minMaxIndices(values, 0, n, columns, { fromColumn: from, toColumn: Math.min(columns, from + 333) }));
+  }
+  assert.deepEqual(inPieces, kept);
   // Zoomed to few samples, every sample is drawn.
   assert.deepEqual(minMaxIndices(values, 10, 30, 10), Array.from({ length: 20 }, (_, k) => 10 + k));
   values.fill(Number.NaN, 50_000, 50_100);
