@@ -27,288 +27,25 @@
 //! the difference of the two visits' means from their between-stride
 //! spread (a Welch-type interval). That tells measurement apart from
 //! stride-to-stride variation only, not from day-to-day variation.
+//!
+//! `summary.rs` is what a visit keeps; `thresholds.rs` the published values
+//! and the judgement of a change in speed.
+
+mod summary;
+mod thresholds;
+
+pub use summary::{LegVisit, RealWorldSummary, Spread, VisitSummary, SUMMARY_VERSION};
+pub use thresholds::{
+    judge_speed, MdcBand, Population, Source, SpeedChange, SpeedThresholds, SpeedVerdict, SOURCES,
+};
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::recording::Leg;
-use crate::result::{AmbulationCategory, AnalysisResult, LegResult};
-use crate::stats::{mean, sample_sd};
 
 /// Two-sided 95 % normal quantile.
-const Z95: f64 = 1.959_964;
-
-/// Version of the [`VisitSummary`] layout, stored with every summary so a
-/// later version can read the visits a clinic kept.
-pub const SUMMARY_VERSION: u32 = 1;
-
-/// Mean, sample SD and count of one metric over a visit's valid strides.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct Spread {
-    pub mean: Option<f64>,
-    pub sd: Option<f64>,
-    pub n: usize,
-}
-
-impl Spread {
-    fn of(values: &[f64]) -> Spread {
-        Spread {
-            mean: mean(values),
-            sd: sample_sd(values),
-            n: values.len(),
-        }
-    }
-
-    /// Standard error of the mean; `None` below two values.
-    fn standard_error(&self) -> Option<f64> {
-        (self.n >= 2)
-            .then(|| self.sd.map(|sd| sd / (self.n as f64).sqrt()))
-            .flatten()
-    }
-}
-
-/// The real-world outcomes of a free-living visit, for one leg
-/// (conventions §4.1).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct RealWorldSummary {
-    /// SV95C, m/s.
-    pub stride_velocity_p95_mps: Option<f64>,
-    pub stride_velocity_median_mps: Option<f64>,
-    pub walking_time_s: f64,
-    pub stride_count: usize,
-}
-
-/// One leg of a visit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct LegVisit {
-    pub speed_mps: Spread,
-    pub stride_length_m: Spread,
-    pub stride_time_s: Spread,
-    pub ssr: Spread,
-    /// Steps per minute: 2 · 60 / mean stride time.
-    pub cadence_steps_per_min: Option<f64>,
-    /// Present when the recording had SV95C (enough strides for a centile).
-    pub real_world: Option<RealWorldSummary>,
-}
-
-/// What a visit keeps of its analysis: enough to plot and compare it, a
-/// few hundred bytes however long the recording was.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct VisitSummary {
-    pub summary_version: u32,
-    pub left: Option<LegVisit>,
-    pub right: Option<LegVisit>,
-    /// Walking speed over the valid strides of both legs, m/s; its `n`
-    /// counts strides of both legs.
-    pub speed_mps: Spread,
-    /// Paretic / non-paretic (else left / right) stride length.
-    pub slr: Option<f64>,
-    /// Standard error of `slr` from the two legs' stride-length spread
-    /// (first-order propagation).
-    pub slr_se: Option<f64>,
-    pub paretic: Option<Leg>,
-}
-
-impl VisitSummary {
-    /// The summary of an analysis result; an error when it has no valid
-    /// stride at all, which is nothing to file as a visit.
-    pub fn from_result(result: &AnalysisResult) -> Result<VisitSummary> {
-        let left = result.legs.left.as_ref().map(leg_visit);
-        let right = result.legs.right.as_ref().map(leg_visit);
-        let speeds: Vec<f64> = [&result.legs.left, &result.legs.right]
-            .into_iter()
-            .flatten()
-            .flat_map(|leg| valid_values(leg, |s| s.speed_mps))
-            .collect();
-        if speeds.is_empty() {
-            return Err(Error::Option(
-                "this analysis has no valid stride: there is no walking speed to keep as a visit"
-                    .into(),
-            ));
-        }
-        let paretic = result.symmetry.paretic;
-        let (numerator, denominator) = match paretic {
-            Some(p) => (p, p.other()),
-            None => (Leg::Left, Leg::Right),
-        };
-        let leg_of = |leg: Leg| match leg {
-            Leg::Left => left.as_ref(),
-            Leg::Right => right.as_ref(),
-        };
-        let slr_se = match (leg_of(numerator), leg_of(denominator), result.symmetry.slr) {
-            (Some(n), Some(d), Some(slr)) => relative_se(&n.stride_length_m)
-                .zip(relative_se(&d.stride_length_m))
-                .map(|(a, b)| slr * a.hypot(b)),
-            _ => None,
-        };
-        Ok(VisitSummary {
-            summary_version: SUMMARY_VERSION,
-            left,
-            right,
-            speed_mps: Spread::of(&speeds),
-            slr: result.symmetry.slr,
-            slr_se,
-            paretic,
-        })
-    }
-
-    fn leg(&self, leg: Leg) -> Option<&LegVisit> {
-        match leg {
-            Leg::Left => self.left.as_ref(),
-            Leg::Right => self.right.as_ref(),
-        }
-    }
-
-    /// Standard error of the both-leg speed. A left and a right stride make
-    /// one gait cycle and are not independent, so the count is halved.
-    fn speed_se(&self) -> Option<f64> {
-        let cycles = (self.speed_mps.n as f64 / 2.0).max(1.0);
-        self.speed_mps.sd.map(|sd| sd / cycles.sqrt())
-    }
-}
-
-fn valid_values(
-    leg: &LegResult,
-    field: fn(&crate::result::StrideResult) -> Option<f64>,
-) -> Vec<f64> {
-    leg.strides
-        .iter()
-        .filter(|s| s.valid)
-        .filter_map(field)
-        .collect()
-}
-
-fn relative_se(spread: &Spread) -> Option<f64> {
-    spread
-        .standard_error()
-        .zip(spread.mean)
-        .filter(|(_, m)| *m > 0.0)
-        .map(|(se, m)| se / m)
-}
-
-fn leg_visit(leg: &LegResult) -> LegVisit {
-    let durations: Vec<f64> = leg
-        .strides
-        .iter()
-        .filter(|s| s.valid)
-        .map(|s| s.duration_s)
-        .collect();
-    let outcomes = &leg.real_world.all;
-    LegVisit {
-        speed_mps: Spread::of(&valid_values(leg, |s| s.speed_mps)),
-        stride_length_m: Spread::of(&valid_values(leg, |s| s.stride_length_m)),
-        stride_time_s: Spread::of(&durations),
-        ssr: Spread::of(&valid_values(leg, |s| s.ssr)),
-        cadence_steps_per_min: leg.summary.cadence_steps_per_min,
-        real_world: outcomes
-            .stride_velocity_p95_mps
-            .map(|p95| RealWorldSummary {
-                stride_velocity_p95_mps: Some(p95),
-                stride_velocity_median_mps: outcomes.stride_velocity_median_mps,
-                walking_time_s: outcomes.walking_time_s,
-                stride_count: outcomes.stride_count,
-            }),
-    }
-}
-
-/// The population whose published thresholds judge a change in speed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Population {
-    Stroke,
-}
-
-impl Population {
-    pub fn parse(name: &str) -> Result<Population> {
-        match name {
-            "stroke" => Ok(Population::Stroke),
-            other => Err(Error::Option(format!(
-                "no published thresholds of change are kept for the population '{other}'; known: stroke"
-            ))),
-        }
-    }
-
-    /// The thresholds of this population, with their sources.
-    pub fn thresholds(self) -> SpeedThresholds {
-        match self {
-            Population::Stroke => SpeedThresholds {
-                mcid_mps: 0.16,
-                mcid_source: "tilson2010",
-                mdc_bands: vec![
-                    MdcBand {
-                        below_mps: Some(0.4),
-                        mdc_mps: 0.10,
-                    },
-                    MdcBand {
-                        below_mps: Some(0.8),
-                        mdc_mps: 0.15,
-                    },
-                    MdcBand {
-                        below_mps: None,
-                        mdc_mps: 0.18,
-                    },
-                ],
-                mdc_source: "lewek2019",
-                category_source: "schmid2007",
-            },
-        }
-    }
-}
-
-/// The MDC for baseline speeds below `below_mps` (`None`: all above).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct MdcBand {
-    pub below_mps: Option<f64>,
-    pub mdc_mps: f64,
-}
-
-/// Published thresholds of change in walking speed for one population.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SpeedThresholds {
-    pub mcid_mps: f64,
-    pub mcid_source: &'static str,
-    /// In increasing baseline speed.
-    pub mdc_bands: Vec<MdcBand>,
-    pub mdc_source: &'static str,
-    pub category_source: &'static str,
-}
-
-impl SpeedThresholds {
-    /// The MDC for a baseline speed.
-    pub fn mdc_at(&self, baseline_mps: f64) -> f64 {
-        self.mdc_bands
-            .iter()
-            .find(|band| band.below_mps.is_none_or(|limit| baseline_mps < limit))
-            .map_or(f64::INFINITY, |band| band.mdc_mps)
-    }
-}
-
-/// A cited source of a threshold.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Source {
-    pub key: &'static str,
-    pub citation: &'static str,
-}
-
-/// The sources [`SpeedThresholds`] refer to by key.
-pub const SOURCES: [Source; 4] = [
-    Source {
-        key: "tilson2010",
-        citation: "Tilson JK, Sullivan KJ, Cen SY, et al. Meaningful gait speed improvement during the first 60 days poststroke: minimal clinically important difference. Phys Ther 2010;90(2):196–208.",
-    },
-    Source {
-        key: "fulk2011",
-        citation: "Fulk GD, Ludwig M, Dunning K, et al. Estimating clinically important change in gait speed in people with stroke undergoing outpatient rehabilitation. J Neurol Phys Ther 2011;35(2):82–89.",
-    },
-    Source {
-        key: "lewek2019",
-        citation: "Lewek MD, Sykes R. Minimal detectable change for gait speed depends on baseline speed in individuals with chronic stroke. J Neurol Phys Ther 2019;43(2):122–127.",
-    },
-    Source {
-        key: "schmid2007",
-        citation: "Schmid A, Duncan PW, Studenski S, et al. Improvements in speed-based gait classifications are meaningful. Stroke 2007;38(7):2096–2100.",
-    },
-];
+pub(crate) const Z95: f64 = 1.959_964;
 
 /// A visit as the caller keeps it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -320,136 +57,6 @@ pub struct Visit {
     /// `free-living`, …): visits are compared within one test.
     pub test: String,
     pub summary: VisitSummary,
-}
-
-/// How a change in walking speed reads against the thresholds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SpeedVerdict {
-    ImprovedBeyondMcid,
-    ImprovedCategory,
-    ImprovedBeyondMdc,
-    NoDetectableChange,
-    DeclinedBeyondMdc,
-    DeclinedCategory,
-    DeclinedBeyondMcid,
-}
-
-impl SpeedVerdict {
-    pub fn clinically_meaningful(self) -> bool {
-        use SpeedVerdict::*;
-        matches!(
-            self,
-            ImprovedBeyondMcid | ImprovedCategory | DeclinedCategory | DeclinedBeyondMcid
-        )
-    }
-}
-
-/// The change in walking speed between two visits.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SpeedChange {
-    pub from_mps: f64,
-    pub to_mps: f64,
-    pub delta_mps: f64,
-    /// The MDC at the earlier visit's speed.
-    pub mdc_mps: f64,
-    pub mcid_mps: f64,
-    pub from_category: AmbulationCategory,
-    pub to_category: AmbulationCategory,
-    pub verdict: SpeedVerdict,
-    pub clinically_meaningful: bool,
-    /// The verdict as a clinician says it.
-    pub words: String,
-    /// Keys into [`SOURCES`] of the thresholds the verdict rests on.
-    pub sources: Vec<&'static str>,
-}
-
-/// Judge a change in walking speed (module comment for the rules).
-pub fn judge_speed(
-    from_mps: f64,
-    from_se: Option<f64>,
-    to_mps: f64,
-    to_se: Option<f64>,
-    thresholds: &SpeedThresholds,
-) -> SpeedChange {
-    let delta = to_mps - from_mps;
-    let mdc = thresholds.mdc_at(from_mps);
-    let mcid = thresholds.mcid_mps;
-    let from_category = AmbulationCategory::of_speed(from_mps);
-    let to_category = AmbulationCategory::of_speed(to_mps);
-    // A category is only taken as known when the visit's 95 % interval
-    // lies inside it: 0.79 → 0.81 m/s is not a move to community walking.
-    let settled = |speed: f64, se: Option<f64>| {
-        let half = Z95 * se.unwrap_or(0.0);
-        AmbulationCategory::of_speed(speed - half) == AmbulationCategory::of_speed(speed + half)
-    };
-    let category_moved =
-        from_category != to_category && settled(from_mps, from_se) && settled(to_mps, to_se);
-    let improved = delta > 0.0;
-    use SpeedVerdict::*;
-    let (verdict, sources) = if delta.abs() >= mcid {
-        (
-            if improved {
-                ImprovedBeyondMcid
-            } else {
-                DeclinedBeyondMcid
-            },
-            vec![thresholds.mcid_source],
-        )
-    } else if category_moved {
-        (
-            if improved {
-                ImprovedCategory
-            } else {
-                DeclinedCategory
-            },
-            vec![thresholds.category_source],
-        )
-    } else if delta.abs() >= mdc {
-        (
-            if improved {
-                ImprovedBeyondMdc
-            } else {
-                DeclinedBeyondMdc
-            },
-            vec![thresholds.mdc_source, thresholds.mcid_source],
-        )
-    } else {
-        (NoDetectableChange, vec![thresholds.mdc_source])
-    };
-    let signed = format!("{delta:+.2} m/s");
-    let words = match verdict {
-        ImprovedBeyondMcid | DeclinedBeyondMcid => format!(
-            "{} beyond the MCID: {signed} (MCID {mcid:.2} m/s), a clinically meaningful change",
-            if improved { "Improved" } else { "Declined" }
-        ),
-        ImprovedCategory | DeclinedCategory => format!(
-            "{} from {} to {}: {signed}, a clinically meaningful change of walking category",
-            if improved { "Improved" } else { "Declined" },
-            from_category.label(),
-            to_category.label()
-        ),
-        ImprovedBeyondMdc | DeclinedBeyondMdc => format!(
-            "{} beyond the MDC but below the MCID: {signed} (MDC {mdc:.2}, MCID {mcid:.2} m/s), a real change, not yet a clinically important one",
-            if improved { "Improved" } else { "Declined" }
-        ),
-        NoDetectableChange => {
-            format!("No change beyond the MDC: {signed} (MDC {mdc:.2} m/s at this speed), within day-to-day variation")
-        }
-    };
-    SpeedChange {
-        from_mps,
-        to_mps,
-        delta_mps: delta,
-        mdc_mps: mdc,
-        mcid_mps: mcid,
-        from_category,
-        to_category,
-        verdict,
-        clinically_meaningful: verdict.clinically_meaningful(),
-        words,
-        sources,
-    }
 }
 
 /// One metric of a visit: its value, between-stride SD (when it is a mean
@@ -478,16 +85,36 @@ struct Metric {
     unit: &'static str,
     decimals: usize,
     read: fn(&VisitSummary) -> Option<Reading>,
+    /// Given by free-living visits only ([`FREE_LIVING_TEST`]).
+    free_living_only: bool,
+}
+
+/// The test of a visit whose real-world outcomes mean something: SV95C is
+/// a centile of days of walking, not of a 10-metre walk's dozen strides.
+pub const FREE_LIVING_TEST: &str = "free-living";
+
+impl Metric {
+    /// The metric's reading of `visit`, if the visit's test gives it.
+    fn of(&self, visit: &Visit) -> Option<Reading> {
+        if self.free_living_only && visit.test != FREE_LIVING_TEST {
+            return None;
+        }
+        (self.read)(&visit.summary)
+    }
 }
 
 macro_rules! leg_metric {
     ($key:literal, $label:literal, $unit:literal, $decimals:literal, $leg:expr, $read:expr) => {
+        leg_metric!($key, $label, $unit, $decimals, $leg, $read, false)
+    };
+    ($key:literal, $label:literal, $unit:literal, $decimals:literal, $leg:expr, $read:expr, $free_living_only:expr) => {
         Metric {
             key: $key,
             label: $label,
             unit: $unit,
             decimals: $decimals,
             read: |visit| visit.leg($leg).and_then($read),
+            free_living_only: $free_living_only,
         }
     };
 }
@@ -526,6 +153,7 @@ const METRICS: [Metric; 12] = [
                 se: visit.speed_se(),
             })
         },
+        free_living_only: false,
     },
     leg_metric!(
         "speed_left",
@@ -587,6 +215,7 @@ const METRICS: [Metric; 12] = [
                 se: visit.slr_se,
             })
         },
+        free_living_only: false,
     },
     leg_metric!(
         "ssr_left",
@@ -610,7 +239,8 @@ const METRICS: [Metric; 12] = [
         "m/s",
         2,
         Leg::Left,
-        sv95c
+        sv95c,
+        true
     ),
     leg_metric!(
         "sv95c_right",
@@ -618,7 +248,8 @@ const METRICS: [Metric; 12] = [
         "m/s",
         2,
         Leg::Right,
-        sv95c
+        sv95c,
+        true
     ),
 ];
 
@@ -686,14 +317,15 @@ pub struct Trend {
 }
 
 fn compare(from: &Visit, to: &Visit, thresholds: &SpeedThresholds) -> Comparison {
-    let speed = METRICS[0].read;
-    let speed_change = speed(&from.summary)
-        .zip(speed(&to.summary))
+    let speed = &METRICS[0];
+    let speed_change = speed
+        .of(from)
+        .zip(speed.of(to))
         .map(|(a, b)| judge_speed(a.value, a.se, b.value, b.se, thresholds));
     let metrics = METRICS[1..]
         .iter()
         .filter_map(|metric| {
-            let (a, b) = ((metric.read)(&from.summary)?, (metric.read)(&to.summary)?);
+            let (a, b) = (metric.of(from)?, metric.of(to)?);
             let delta = b.value - a.value;
             let detectable =
                 a.se.zip(b.se)
@@ -766,7 +398,7 @@ pub fn compare_visits(visits: &[Visit], population: Population) -> Result<Trend>
             let points: Vec<SeriesPoint> = ordered
                 .iter()
                 .filter_map(|visit| {
-                    (metric.read)(&visit.summary).map(|reading| SeriesPoint {
+                    metric.of(visit).map(|reading| SeriesPoint {
                         visit_id: visit.id.clone(),
                         date: visit.date.clone(),
                         test: visit.test.clone(),
@@ -870,17 +502,6 @@ mod tests {
         }
     }
 
-    fn verdict(from: f64, to: f64) -> SpeedVerdict {
-        judge_speed(
-            from,
-            Some(0.006),
-            to,
-            Some(0.006),
-            &Population::Stroke.thresholds(),
-        )
-        .verdict
-    }
-
     #[test]
     fn the_issue_example_three_visits_end_in_a_meaningful_change() {
         let visits = [
@@ -921,27 +542,6 @@ mod tests {
     }
 
     #[test]
-    fn speed_verdicts_follow_the_published_thresholds() {
-        use SpeedVerdict::*;
-        assert_eq!(verdict(0.30, 0.35), NoDetectableChange); // MDC 0.10 below 0.4 m/s
-        assert_eq!(verdict(0.20, 0.31), ImprovedBeyondMdc);
-        assert_eq!(verdict(0.50, 0.62), NoDetectableChange); // MDC 0.15 at 0.4–0.8 m/s
-        assert_eq!(verdict(0.90, 1.06), ImprovedBeyondMcid);
-        assert_eq!(verdict(1.00, 0.83), DeclinedBeyondMcid);
-        assert_eq!(verdict(0.45, 0.35), DeclinedCategory);
-        assert_eq!(verdict(0.30, 0.45), ImprovedCategory);
-        assert_eq!(Population::Stroke.thresholds().mdc_at(0.9), 0.18);
-    }
-
-    #[test]
-    fn a_boundary_crossed_within_the_visits_own_uncertainty_is_no_move() {
-        let thresholds = Population::Stroke.thresholds();
-        let near = judge_speed(0.79, Some(0.01), 0.81, Some(0.01), &thresholds);
-        assert_eq!(near.verdict, SpeedVerdict::NoDetectableChange);
-        assert!(!near.clinically_meaningful);
-    }
-
-    #[test]
     fn visits_are_compared_within_their_test() {
         let visits = [
             visit("a", "2026-03-02", "10mwt", 0.6),
@@ -976,6 +576,47 @@ mod tests {
         assert_eq!(by_key("stride_length_left").detectable, Some(true));
         assert_eq!(by_key("stride_length_right").detectable, Some(false));
         assert!((by_key("stride_length_left").delta - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sv95c_is_a_free_living_outcome_only() {
+        let with_sv95c = |id: &str, date: &str, test: &str| {
+            let mut visit = visit(id, date, test, 0.8);
+            let outcomes = RealWorldSummary {
+                stride_velocity_p95_mps: Some(0.9),
+                stride_velocity_median_mps: Some(0.8),
+                walking_time_s: 30.0,
+                stride_count: 24,
+            };
+            visit.summary.left.as_mut().unwrap().real_world = Some(outcomes);
+            visit
+        };
+        let trials = [
+            with_sv95c("a", "2026-03-02", "10mwt"),
+            with_sv95c("b", "2026-03-09", "10mwt"),
+        ];
+        let trend = compare_visits(&trials, Population::Stroke).unwrap();
+        assert!(trend.series.iter().all(|s| !s.metric.starts_with("sv95c")));
+        assert!(trend
+            .since_previous
+            .unwrap()
+            .metrics
+            .iter()
+            .all(|m| !m.metric.starts_with("sv95c")));
+        let days = [
+            with_sv95c("a", "2026-03-02", FREE_LIVING_TEST),
+            with_sv95c("b", "2026-03-09", FREE_LIVING_TEST),
+        ];
+        let trend = compare_visits(&days, Population::Stroke).unwrap();
+        assert!(trend.series.iter().any(|s| s.metric == "sv95c_left"));
+        let change = trend
+            .since_previous
+            .unwrap()
+            .metrics
+            .into_iter()
+            .find(|m| m.metric == "sv95c_left")
+            .unwrap();
+        assert_eq!(change.detectable, None, "{}", change.words);
     }
 
     #[test]
