@@ -176,7 +176,7 @@ function devicePreview(device) {
   return box;
 }
 
-/** What a change in walking speed between visits means after stroke, from the core's thresholds (src/longitudinal.rs). */
+/** What a change in walking speed between visits means after stroke, from the core's thresholds (src/longitudinal/). */
 function mcidSentence({ mcid_mps, mdc_bands }) {
   const mdcs = mdc_bands.map((band) => band.mdc_mps);
   const speed = (mps) => mps.toFixed(2);

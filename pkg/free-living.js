@@ -34,7 +34,7 @@ export function isFreeLiving(result, traces) {
 /**
  * Width of a bin of the stride-velocity distribution, m/s: well under the
  * 0.16 m/s change in walking speed that is clinically important after
- * stroke (src/longitudinal.rs), so a change that matters moves the peak by
+ * stroke (src/longitudinal/), so a change that matters moves the peak by
  * about three bins, and
  * wide enough that a day's few thousand strides fill each bin near the peak.
  */

@@ -280,7 +280,7 @@ export interface LegVisit {
   real_world: { stride_velocity_p95_mps: number | null; stride_velocity_median_mps: number | null; walking_time_s: number; stride_count: number } | null;
 }
 
-/** What a patient's visit keeps of an analysis (src/longitudinal.rs `VisitSummary`). */
+/** What a patient's visit keeps of an analysis (src/longitudinal/ `VisitSummary`). */
 export interface VisitSummary {
   summary_version: number;
   left: LegVisit | null;
@@ -336,7 +336,7 @@ export class ShankGait {
     options: Required<Pick<AnalysisOptions, 'sensor_to_ankle_m' | 'model' | 'bias'>> & AnalysisOptions;
     models: ErrorModel[];
     biases: BiasHypothesis[];
-    /** Published thresholds of change in walking speed after stroke (src/longitudinal.rs). */
+    /** Published thresholds of change in walking speed after stroke (src/longitudinal/). */
     thresholds: SpeedThresholds;
   }>;
   /** The core's one-line description of a manual mounting; rejects with its message when invalid. */

@@ -126,7 +126,7 @@ export class ShankGait extends WorkerClient {
   }
 
   /**
-   * A patient's visits over time, compared in the core (src/longitudinal.rs):
+   * A patient's visits over time, compared in the core (src/longitudinal/):
    * a series per metric, and the latest visit against the previous and the
    * first of its test with walking speed judged against the MDC and MCID.
    * @param {{id: string, date: string, test: string, summary: object}[]} visits

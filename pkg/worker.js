@@ -284,7 +284,7 @@ async function analyzeStreamed(files, options, reply) {
 }
 
 /**
- * What a patient's visit keeps of the analysis (src/longitudinal.rs), or
+ * What a patient's visit keeps of the analysis (src/longitudinal/), or
  * null when it has no valid stride and so nothing to keep.
  */
 function visitSummaryOf(analysis) {

@@ -4,7 +4,7 @@
 // them to another tablet.
 //
 // Nothing here estimates: a visit keeps the core's own summary of its
-// analysis (the `visitSummary` every analysis comes with, src/longitudinal.rs),
+// analysis (the `visitSummary` every analysis comes with, src/longitudinal/),
 // and the comparison across visits is asked of the core (`compareVisits`).
 //
 // Schema (database `shankgait-patients`, version 1):
@@ -41,7 +41,7 @@ export const VISIT_TESTS = {
   'free-living': 'Free living',
 };
 /**
- * The populations the core has published thresholds for (src/longitudinal.rs
+ * The populations the core has published thresholds for (src/longitudinal/
  * `Population`), value → words; the first is the default.
  */
 export const POPULATIONS = { stroke: 'after stroke' };

@@ -91,7 +91,7 @@ test('the page shows the same numbers as the CLI for a simulated two-leg walk', 
     );
   }
   assertSameNumber(Number(await analyzer(page, '[data-field=slr]').getAttribute('data-value')), expected.symmetry.slr, 'SLR');
-  // The reading of a change between visits quotes the core's thresholds (src/longitudinal.rs).
+  // The reading of a change between visits quotes the core's thresholds (src/longitudinal/).
   assert.match(await analyzer(page, '[data-role=mcid]').textContent(), /of 0\.16 m\/s or more .* below 0\.10–0\.18 m\/s/);
   const strideCount = expected.legs.left.strides.length + expected.legs.right.strides.length;
   assert.equal(await analyzer(page, '[data-role=strides] tbody tr').count(), strideCount);

@@ -8,7 +8,7 @@
 // free-living recording keeps its summary and days, not its strides.
 
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
+import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { after, before, test } from 'node:test';
 import { expectAccessible, smallTouchTargets } from './accessibility.mjs';
@@ -358,6 +358,13 @@ test('three walks a week apart filed under one patient: the trend shows each, an
   // WCAG 2.1 AA audit and every control is touch-sized.
   await audit(page, 'patient page with visits, changes and trends');
   assert.deepEqual((await smallTouchTargets(page)).small, [], 'controls under 44 px');
+  // How it looks on a clinic tablet, held upright.
+  await page.setViewportSize({ width: 820, height: 1180 });
+  assert.deepEqual((await smallTouchTargets(page)).small, [], 'controls under 44 px on a tablet');
+  await page.locator('#patient-card').scrollIntoViewIfNeeded();
+  await page.evaluate(() => document.getElementById('patient-card').scrollIntoView());
+  writeFileSync(join(ROOT, 'docs/screenshots/tablet-portrait-patient.png'), await page.screenshot());
+  await page.setViewportSize({ width: 1280, height: 900 });
 
   // The printed report keeps the patient, the changes and the trend, not the list and buttons.
   await page.emulateMedia({ media: 'print' });
