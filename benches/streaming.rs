@@ -12,21 +12,12 @@ use shankgait::streaming::{ImuSample, StreamingAnalyzer, StreamingOptions};
 use shankgait::Leg;
 
 /// Streams both legs, alternating `chunk`-sample chunks, and returns the
-/// number of strides.
+/// number of strides reported.
 fn stream(legs: &[(Leg, Vec<ImuSample>)], chunk: usize) -> usize {
-    let mut live = StreamingAnalyzer::new(AnalysisOptions::default(), StreamingOptions::default())
-        .expect("default options are valid");
-    let mut strides = 0;
-    let longest = legs.iter().map(|(_, s)| s.len()).max().unwrap_or(0);
-    for from in (0..longest).step_by(chunk) {
-        for (leg, samples) in legs {
-            let to = (from + chunk).min(samples.len());
-            if from < to {
-                strides += live.push(*leg, &samples[from..to]).expect("push").len();
-            }
-        }
-    }
-    strides + live.finish().expect("finish").len()
+    StreamingAnalyzer::new(AnalysisOptions::default(), StreamingOptions::default())
+        .and_then(|live| live.replay(legs, chunk))
+        .expect("the simulated walk streams")
+        .len()
 }
 
 fn benches(c: &mut Criterion) {

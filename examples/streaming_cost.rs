@@ -26,19 +26,10 @@ fn stream(
     options: &AnalysisOptions,
     streaming: StreamingOptions,
 ) -> usize {
-    let mut live =
-        StreamingAnalyzer::new(options.clone(), streaming).expect("default options are valid");
-    let mut strides = 0;
-    let longest = legs.iter().map(|(_, s)| s.len()).max().unwrap_or(0);
-    for from in (0..longest).step_by(chunk) {
-        for (leg, samples) in legs {
-            let to = (from + chunk).min(samples.len());
-            if from < to {
-                strides += live.push(*leg, &samples[from..to]).expect("push").len();
-            }
-        }
-    }
-    strides + live.finish().expect("finish").len()
+    StreamingAnalyzer::new(options.clone(), streaming)
+        .and_then(|live| live.replay(legs, chunk))
+        .expect("the simulated walk streams")
+        .len()
 }
 
 /// The fastest and the median of `times_ms`, ms.

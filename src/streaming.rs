@@ -288,6 +288,34 @@ impl StreamingAnalyzer {
         live.update(options, event_params, streaming.provisional, false)
     }
 
+    /// Streams recorded samples as a live link delivers them — both legs in
+    /// turn, `chunk` samples at a time — through [`Self::finish`], and
+    /// returns every stride reported, provisional and final, in the order
+    /// they came (benchmarks and replays of a capture).
+    pub fn replay(
+        mut self,
+        legs: &[(Leg, Vec<ImuSample>)],
+        chunk: usize,
+    ) -> Result<Vec<FinishedStride>> {
+        let chunk = chunk.max(1);
+        let longest = legs
+            .iter()
+            .map(|(_, samples)| samples.len())
+            .max()
+            .unwrap_or(0);
+        let mut strides = Vec::new();
+        for from in (0..longest).step_by(chunk) {
+            for (leg, samples) in legs {
+                let to = (from + chunk).min(samples.len());
+                if from < to {
+                    strides.extend(self.push(*leg, &samples[from..to])?);
+                }
+            }
+        }
+        strides.extend(self.finish()?);
+        Ok(strides)
+    }
+
     /// Ends the session: analyses what is left up to each leg's last sample
     /// (the recording's end, so with the batch end transients) and returns
     /// the strides not yet out, gait termination included. A leg that got
@@ -603,5 +631,33 @@ mod tests {
         assert_eq!(live.batch_options().mounting.left, Some(spec));
         let finished = live.stride_count(Leg::Left) + live.finish().unwrap().len();
         assert!(finished >= 20, "{finished} strides");
+    }
+
+    #[test]
+    fn a_replay_reports_each_final_stride_once_whatever_the_chunk() {
+        let sim = simulate(&SimulationConfig::example()).unwrap();
+        let legs: Vec<(Leg, Vec<ImuSample>)> = Leg::BOTH
+            .iter()
+            .map(|&leg| (leg, ImuSample::from_recording(sim.recording(leg))))
+            .collect();
+        let finals = |chunk| -> Vec<(Leg, f64, Option<f64>)> {
+            let mut strides: Vec<_> = analyzer()
+                .replay(&legs, chunk)
+                .unwrap()
+                .into_iter()
+                .filter(|stride| !stride.provisional)
+                .map(|stride| (stride.leg, stride.result.start_s, stride.result.speed_mps))
+                .collect();
+            strides.sort_by(|a, b| (a.0.index(), a.1).partial_cmp(&(b.0.index(), b.1)).unwrap());
+            strides
+        };
+        let by_ten = finals(10);
+        // Both legs of the example's 20 steady strides, and the same strides
+        // however the samples arrive.
+        assert!(by_ten.iter().filter(|s| s.0 == Leg::Right).count() >= 20);
+        let mut once = by_ten.clone();
+        once.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
+        assert_eq!(once.len(), by_ten.len(), "a final stride reported twice");
+        assert_eq!(by_ten, finals(1));
     }
 }
