@@ -82,9 +82,14 @@ export async function omegaChart(container, leg, trace, legResult, superseded) {
   // one kind, the first of each band half a marker wide is drawn: circles
   // closer than that merge into one on screen anyway (an hour holds 10 000
   // events, which would take a frame's time to draw as circles).
+  // The span drawn, and how many samples of it: also on the container, for
+  // a test to see the decimation and the zoom at work.
   let drawn = null;
+  const record = (span) => {
+    drawn = span;
+    Object.assign(container.dataset, { samplesDrawn: span.count, samplesFrom: span.first, samplesTo: span.last });
+  };
   const dataFor = (first, last, columns, reduced = minMaxIndices(omega, first, last, columns)) => {
-    drawn = { first, last, columns };
     const bands = Math.max(1, Math.floor(columns / (MARKER_SIZE_PX / 2)));
     const columnOf = (k) => Math.floor(((k - first) * bands) / Math.max(1, last - first));
     const shown = eventsByKind.flatMap((indices) =>
@@ -92,9 +97,7 @@ export async function omegaChart(container, leg, trace, legResult, superseded) {
     );
     const ends = n > 0 ? [0, n - 1] : [];
     const indices = mergeIndices(mergeIndices(reduced, [...new Set(shown)].sort((a, b) => a - b)), ends);
-    // How many samples are drawn, and of which span: for a test to see the
-    // decimation and the zoom at work.
-    Object.assign(container.dataset, { samplesDrawn: indices.length, samplesFrom: first, samplesTo: last });
+    record({ first, last, columns, count: indices.length });
     return [
       indices.map(timeAt),
       // A missing sample breaks the line (uPlot draws null as a gap).
@@ -117,7 +120,7 @@ export async function omegaChart(container, leg, trace, legResult, superseded) {
     if (column + columnsPerTask < wholeColumns && (await superseded())) return null;
   }
   const whole = dataFor(0, n, wholeColumns, reduced);
-  const wholeDrawn = { ...drawn, dataset: { ...container.dataset } };
+  const wholeDrawn = drawn;
   if (await superseded()) return null;
   return responsiveChart(
     container,
@@ -152,10 +155,7 @@ export async function omegaChart(container, leg, trace, legResult, superseded) {
             requestAnimationFrame(() => {
               redrawing = true;
               const reset = first === 0 && last === n && wholeDrawn.columns >= wanted;
-              if (reset) {
-                drawn = wholeDrawn;
-                Object.assign(container.dataset, wholeDrawn.dataset);
-              }
+              if (reset) record(wholeDrawn);
               u.setData(reset ? whole : dataFor(first, last, wanted));
               u.setScale('x', { min, max });
               redrawing = false;

@@ -590,9 +590,9 @@ export class ShankGaitAnalyzer extends HTMLElement {
    * tasks of their own, so that the page answers between them (an hour of
    * walking draws 12 000 points and 10 000 event markers; at once that froze
    * the page for half a second). The numbers and tables appear together
-   * (laid out invisibly, `rendering`, until the stride table is in); each
-   * plot then appears as it is drawn, so that the browser hands one new
-   * canvas at a time to the compositor rather than five at once.
+   * (laid out invisibly, `rendering`, until the stride table is in), so a
+   * reader never meets a headline without its table; each plot then
+   * appears as it is drawn.
    */
   async renderResults(result, traces) {
     const rendering = Symbol('rendering');
@@ -844,13 +844,13 @@ export class ShankGaitAnalyzer extends HTMLElement {
     const index = valid[number - 1];
     const start = this.result.legs[leg].strides[index].start_s;
     this.$('profile-of').textContent = `of ${valid.length} · stride #${index + 1}, from ${formatNumber(start, 2)} s`;
-    this.showProfile(`${leg}:${index}`);
+    this.showProfile(leg, index);
   }
 
-  async showProfile(choice) {
-    const [leg, index] = choice.split(':');
+  /** The velocity profiles of stride `index` of `leg` under every model. */
+  async showProfile(leg, index) {
     try {
-      const profiles = await this.gait.velocityProfiles(leg, Number(index));
+      const profiles = await this.gait.velocityProfiles(leg, index);
       for (const chart of this.profileCharts) chart.destroy();
       this.profileCharts = [];
       for (const [role, component] of [['profile-vx', 'vx_mps'], ['profile-vy', 'vy_mps']]) {
