@@ -50,14 +50,20 @@ pub fn summarize(strides: &[StrideResult]) -> LegSummary {
     }
 }
 
+/// The legs of the SLR, (numerator, denominator): paretic / non-paretic
+/// when the paretic side is known, otherwise left / right (conventions §4).
+pub fn slr_legs(paretic: Option<Leg>) -> (Leg, Leg) {
+    match paretic {
+        Some(p) => (p, p.other()),
+        None => (Leg::Left, Leg::Right),
+    }
+}
+
 /// Left/right symmetry: SLR = paretic / non-paretic stride length when the
 /// paretic side is known, otherwise left / right (conventions §4).
 pub fn symmetry(legs: &Legs, paretic: Option<Leg>) -> Symmetry {
     let stride_length = |leg: Leg| legs.get(leg).and_then(|r| r.summary.stride_length_m);
-    let (numerator, denominator) = match paretic {
-        Some(p) => (p, p.other()),
-        None => (Leg::Left, Leg::Right),
-    };
+    let (numerator, denominator) = slr_legs(paretic);
     let slr = match (stride_length(numerator), stride_length(denominator)) {
         (Some(n), Some(d)) if d > 0.0 => Some(n / d),
         _ => None,

@@ -419,13 +419,14 @@ pub fn compare_visits(visits: &[Visit], population: Population) -> Result<Trend>
     let thresholds = population.thresholds();
     let (mut since_previous, mut since_first) = (None, None);
     if let Some(latest) = ordered.last() {
-        let same_test: Vec<&&Visit> = ordered.iter().filter(|v| v.test == latest.test).collect();
-        if let [first, .., previous, _] = same_test.as_slice() {
+        let earlier: Vec<&Visit> = ordered[..ordered.len() - 1]
+            .iter()
+            .copied()
+            .filter(|v| v.test == latest.test)
+            .collect();
+        if let (Some(first), Some(previous)) = (earlier.first(), earlier.last()) {
             since_previous = Some(compare(previous, latest, &thresholds));
             since_first = Some(compare(first, latest, &thresholds));
-        } else if let [only_earlier, _] = same_test.as_slice() {
-            since_previous = Some(compare(only_earlier, latest, &thresholds));
-            since_first = since_previous.clone();
         }
     }
     Ok(Trend {

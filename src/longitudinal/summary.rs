@@ -10,6 +10,7 @@ use crate::error::{Error, Result};
 use crate::recording::Leg;
 use crate::result::{AnalysisResult, LegResult, StrideResult};
 use crate::stats::{mean, sample_sd};
+use crate::trial::slr_legs;
 
 /// Version of the [`VisitSummary`] layout, stored with every summary so a
 /// later version can read the visits a clinic kept.
@@ -99,30 +100,27 @@ impl VisitSummary {
                     .into(),
             ));
         }
-        let paretic = result.symmetry.paretic;
-        let (numerator, denominator) = match paretic {
-            Some(p) => (p, p.other()),
-            None => (Leg::Left, Leg::Right),
-        };
-        let leg_of = |leg: Leg| match leg {
-            Leg::Left => left.as_ref(),
-            Leg::Right => right.as_ref(),
-        };
-        let slr_se = match (leg_of(numerator), leg_of(denominator), result.symmetry.slr) {
-            (Some(n), Some(d), Some(slr)) => relative_se(&n.stride_length_m)
-                .zip(relative_se(&d.stride_length_m))
-                .map(|(a, b)| slr * a.hypot(b)),
-            _ => None,
-        };
-        Ok(VisitSummary {
+        let mut summary = VisitSummary {
             summary_version: SUMMARY_VERSION,
             left,
             right,
             speed_mps: Spread::of(&speeds),
             slr: result.symmetry.slr,
-            slr_se,
-            paretic,
-        })
+            slr_se: None,
+            paretic: result.symmetry.paretic,
+        };
+        let (numerator, denominator) = slr_legs(summary.paretic);
+        summary.slr_se = match (
+            summary.leg(numerator),
+            summary.leg(denominator),
+            summary.slr,
+        ) {
+            (Some(n), Some(d), Some(slr)) => relative_se(&n.stride_length_m)
+                .zip(relative_se(&d.stride_length_m))
+                .map(|(a, b)| slr * a.hypot(b)),
+            _ => None,
+        };
+        Ok(summary)
     }
 
     pub(super) fn leg(&self, leg: Leg) -> Option<&LegVisit> {
@@ -157,17 +155,11 @@ fn relative_se(spread: &Spread) -> Option<f64> {
 }
 
 fn leg_visit(leg: &LegResult) -> LegVisit {
-    let durations: Vec<f64> = leg
-        .strides
-        .iter()
-        .filter(|s| s.valid)
-        .map(|s| s.duration_s)
-        .collect();
     let outcomes = &leg.real_world.all;
     LegVisit {
         speed_mps: Spread::of(&valid_values(leg, |s| s.speed_mps)),
         stride_length_m: Spread::of(&valid_values(leg, |s| s.stride_length_m)),
-        stride_time_s: Spread::of(&durations),
+        stride_time_s: Spread::of(&valid_values(leg, |s| Some(s.duration_s))),
         ssr: Spread::of(&valid_values(leg, |s| s.ssr)),
         cadence_steps_per_min: leg.summary.cadence_steps_per_min,
         real_world: outcomes
