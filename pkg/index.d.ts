@@ -21,6 +21,11 @@ export type BiasHypothesis = 'equal-axes' | 'shank-axis' | 'tangential-axis';
 export interface AnalysisOptions {
   /** Sensor-to-ankle distance per leg, m (default 0.25). */
   sensor_to_ankle_m?: { left?: number; right?: number };
+  /**
+   * Use the sensor position fitted to the recording (`LegResult.ankle.fit`)
+   * in the pendulum velocity instead of `sensor_to_ankle_m` (default false).
+   */
+  ankle_from_data?: { left?: boolean; right?: boolean };
   /** Error model (default 'cabscs-sm-numeric'). */
   model?: ErrorModel;
   /** Bias direction assumed by the cabscs-sm models (default 'shank-axis'). */
@@ -158,9 +163,32 @@ export interface LegSummary {
   ambulation: AmbulationCategory | null;
 }
 
+/** Where the sensor sits relative to the ankle (shank frame), and the recording's own fit of it. */
+export interface AnkleReport {
+  /** 'options' (the options' distance), 'data' (the fit) or 'fallback' (fit asked for but refused). */
+  source: 'options' | 'data' | 'fallback';
+  /** L used, m. */
+  sensor_to_ankle_m: number;
+  /** d used, m in front of the shank axis. */
+  sensor_forward_m: number;
+  /** The fit, when the recording determines it (reported whether used or not). */
+  fit?: {
+    sensor_to_ankle_m: number;
+    sensor_forward_m: number;
+    standard_error_m: [number, number];
+    residual_rms_mps2: number;
+    samples: number;
+    strides: number;
+  };
+  /** Why the recording does not determine the fit. */
+  refused?: string;
+}
+
 export interface LegResult {
   sample_rate_hz: number;
+  /** L the strides used, m. */
   sensor_to_ankle_m: number;
+  ankle?: AnkleReport;
   model: string;
   strides: Stride[];
   summary: LegSummary;

@@ -48,7 +48,9 @@ use crate::pipeline::{check_sample_rate, mounting_report, AnalysisOptions, LegSi
 use crate::real_world::{civil_from_days, real_world, Coverage, DayClock};
 use crate::recording::{Gap, ImuRecording, Leg};
 use crate::resample::{recording_grid, to_uniform_on_grid};
-use crate::result::{GapTally, LegResult, RecordingNotice, StrideResult, TimeSpan, WalkDistance};
+use crate::result::{
+    AnkleReport, GapTally, LegResult, RecordingNotice, StrideResult, TimeSpan, WalkDistance,
+};
 use crate::trial;
 use crate::walk::{walk_distance, StillnessParams};
 use crate::wear::WearDetector;
@@ -353,6 +355,8 @@ struct BlockLeg {
     mounting_error: Option<Error>,
     notices: Vec<RecordingNotice>,
     signals: Option<LegSignals>,
+    /// The ankle the latest pass measured its strides with.
+    ankle: Option<AnkleReport>,
     /// Why the leg cannot be analysed, when known before its end.
     rejected: Option<Error>,
     /// Non-wear of the current stretch, and of the stretches before it
@@ -390,6 +394,7 @@ impl BlockLeg {
             mounting_error: None,
             notices: Vec::new(),
             signals: None,
+            ankle: None,
             rejected: None,
             wear,
             non_wear: Vec::new(),
@@ -649,6 +654,9 @@ impl BlockLeg {
             }
         }
         let pass = self.window.final_pass(options, params, at_end, resampled)?;
+        if let Some(ankle) = pass.ankle {
+            self.ankle = Some(ankle);
+        }
         for stride in pass.strides {
             if !self.in_blocks() {
                 self.events.push(stride.events.clone());
@@ -717,7 +725,21 @@ impl BlockLeg {
             .map(|(_, m)| m.clone())
             .or(self.mounting_found.clone())
             .ok_or_else(|| Error::Option("internal: strides without a mounting".into()))?;
-        let stride_options = stride_options(self.leg, options);
+        let mut stride_options = stride_options(self.leg, options);
+        if let Some(ankle) = &self.ankle {
+            stride_options.sensor_to_ankle_m = ankle.sensor_to_ankle_m;
+            stride_options.sensor_forward_m = ankle.sensor_forward_m;
+            if let (Some(reason), "fallback") = (&ankle.refused, ankle.source.as_str()) {
+                self.notices.push(RecordingNotice {
+                    time_s: None,
+                    message: format!(
+                        "the ankle was not found from the data ({reason}); the strides use \
+                         the default sensor-to-ankle distance {:.2} m",
+                        ankle.sensor_to_ankle_m
+                    ),
+                });
+            }
+        }
         let walk = match &self.signals {
             Some(signals) => walk_distance(
                 &signals.integration,
@@ -748,6 +770,7 @@ impl BlockLeg {
         let result = LegResult {
             sample_rate_hz: self.sample_rate_hz.unwrap_or_default(),
             sensor_to_ankle_m: stride_options.sensor_to_ankle_m,
+            ankle: self.ankle.take(),
             model: options.model.to_string(),
             summary,
             mounting: mounting_report(self.mounting_found.as_ref().unwrap_or(&mounting)),

@@ -21,6 +21,7 @@
 //! | sensor-to-shank alignment | [`alignment`] |
 //! | gait events and stride segmentation | [`events`] |
 //! | per-stride integration | [`stride`] |
+//! | the ankle found from the data (foot-flat lever-arm fit) | [`ankle`] |
 //! | one stride's measurement and marks | [`measure`], [`activity`] |
 //! | sensor-error models | [`error_models`] |
 //! | trial summaries and symmetry | [`trial`] |
@@ -41,6 +42,7 @@
 
 pub mod activity;
 pub mod alignment;
+pub mod ankle;
 pub mod arrival_time;
 pub mod bouts;
 pub mod chunked;

@@ -41,6 +41,7 @@ fn low_pass(signal: &[f64], cutoff_hz: Option<f64>, sample_rate_hz: f64) -> Resu
 pub(crate) fn stride_options(leg: Leg, options: &AnalysisOptions) -> StrideOptions {
     StrideOptions {
         sensor_to_ankle_m: *options.sensor_to_ankle_m.get(leg),
+        sensor_forward_m: 0.0,
         model: options.model,
         bias: options.bias,
         remove_angle_drift: options.remove_angle_drift,

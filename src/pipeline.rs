@@ -105,8 +105,21 @@ impl Default for FilterSettings {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct AnalysisOptions {
-    /// Sensor-to-ankle distance L per leg, m.
+    /// Sensor-to-ankle distance L per leg, m: the distance used when the
+    /// ankle is not found from the data (`ankle_from_data` off for the leg,
+    /// or the recording does not determine it).
     pub sensor_to_ankle_m: LegPair<f64>,
+    /// Use the sensor's position relative to the ankle (L and the forward
+    /// offset d) fitted to each leg's recording ([`crate::ankle`]) in the
+    /// pendulum velocity instead of `sensor_to_ankle_m`. The fit is made
+    /// and reported either way ([`crate::result::AnkleReport`]). Off by
+    /// default: on the simulator it recovers the sensor's position to about
+    /// a centimetre, but on real treadmill and 10 m walks it made speeds
+    /// worse (`docs/accuracy.md`, "The ankle from the data"). A distance
+    /// the user gives keeps it off for that leg. The live estimator
+    /// ([`crate::streaming`]) never uses it: it has no recording to fit
+    /// before its first stride.
+    pub ankle_from_data: LegPair<bool>,
     pub model: ErrorModel,
     /// Bias direction assumed by the `cabscs-sm-*` models.
     pub bias: BiasHypothesis,
@@ -137,6 +150,7 @@ impl Default for AnalysisOptions {
     fn default() -> Self {
         AnalysisOptions {
             sensor_to_ankle_m: LegPair::both(DEFAULT_SENSOR_TO_ANKLE_M),
+            ankle_from_data: LegPair::both(false),
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: StrideOptions::default().remove_angle_drift,
@@ -262,10 +276,14 @@ impl Analysis {
         ErrorModel::ALL
             .iter()
             .map(|&model| {
-                let options = StrideOptions {
+                let mut options = StrideOptions {
                     model,
                     ..stride_options(leg, &self.options)
                 };
+                if let Some(ankle) = self.result.legs.get(leg).and_then(|r| r.ankle.as_ref()) {
+                    options.sensor_to_ankle_m = ankle.sensor_to_ankle_m;
+                    options.sensor_forward_m = ankle.sensor_forward_m;
+                }
                 let profile = velocity_profile(&stride, &options)?;
                 Ok(ModelProfile {
                     model,

@@ -149,7 +149,13 @@ pub struct WalkDistance {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct LegResult {
     pub sample_rate_hz: f64,
+    /// The sensor-to-ankle distance L the strides were estimated with, m
+    /// (from `ankle` when the data gave it).
     pub sensor_to_ankle_m: f64,
+    /// Where the sensor sits relative to the ankle and where that came
+    /// from ([`AnkleReport`], [`crate::ankle`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ankle: Option<AnkleReport>,
     pub model: String,
     pub strides: Vec<StrideResult>,
     pub summary: LegSummary,
@@ -186,6 +192,30 @@ pub struct LegResult {
     /// seconds since 1970-01-01T00:00 on that clock.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_time: Option<String>,
+}
+
+/// The sensor's position relative to the ankle joint the pendulum
+/// velocity ω × (d, L) used, in the shank frame (conventions §1: L along
+/// the shank, d forward of its axis; the lateral component is not needed
+/// and not estimated), its source, and the recording's own fit of it
+/// ([`crate::ankle`]), reported whether used or not.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AnkleReport {
+    /// `"data"` (the fit, [`crate::pipeline::AnalysisOptions::ankle_from_data`]),
+    /// `"options"` (the options' sensor-to-ankle distance: the one the
+    /// user gave, or the default) or `"fallback"` (the fit was asked for
+    /// but refused, `refused` says why; the options' distance is used).
+    pub source: String,
+    /// L, m.
+    pub sensor_to_ankle_m: f64,
+    /// d, m (0 unless found from the data).
+    pub sensor_forward_m: f64,
+    /// The recording's fit, when the data determine it (used or not).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fit: Option<crate::ankle::AnkleEstimate>,
+    /// Why the recording does not determine the fit, in words.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refused: Option<String>,
 }
 
 /// A stretch of the time axis, s.

@@ -232,8 +232,15 @@ struct LiveLeg {
 
 impl StreamingAnalyzer {
     /// A live analysis under `options` (as for batch; a mounting given there
-    /// is used from the first sample) windowed by `streaming`.
+    /// is used from the first sample) windowed by `streaming`. The ankle is
+    /// not found from the data ([`AnalysisOptions::ankle_from_data`] is
+    /// turned off): a stride is reported as soon as it ends, before there
+    /// are strides to fit it to; [`Self::batch_options`] says so too.
     pub fn new(options: AnalysisOptions, streaming: StreamingOptions) -> Result<Self> {
+        let options = AnalysisOptions {
+            ankle_from_data: LegPair::both(false),
+            ..options
+        };
         streaming.validate()?;
         let event_params = options.events.clone();
         event_params.validate()?;

@@ -51,6 +51,10 @@ pub struct StrideSignals<'a> {
 pub struct StrideOptions {
     /// L: distance from the sensor to the ankle joint along the shank, m (> 0).
     pub sensor_to_ankle_m: f64,
+    /// d: the sensor's distance in front of the shank axis, m (0 on the
+    /// axis, as the thesis' pendulum assumes): the pendulum velocity is
+    /// ω × (d, L) ([`crate::ankle`] finds both from the data).
+    pub sensor_forward_m: f64,
     /// The sensor-error model correcting the integration drift.
     pub model: ErrorModel,
     /// The bias direction of the misalignment models.
@@ -71,6 +75,7 @@ impl Default for StrideOptions {
     fn default() -> Self {
         StrideOptions {
             sensor_to_ankle_m: DEFAULT_SENSOR_TO_ANKLE_M,
+            sensor_forward_m: 0.0,
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: true,
@@ -113,7 +118,7 @@ pub struct StrideEstimate {
 /// fit the stride does not determine, and strides without forward motion.
 pub fn estimate_stride(signals: &StrideSignals, options: &StrideOptions) -> Result<StrideEstimate> {
     let gyro_bias_rps = stride_gyro_bias_rps(signals, options);
-    let references = pendulum_references(signals, options.sensor_to_ankle_m, gyro_bias_rps)?;
+    let references = pendulum_references(signals, options, gyro_bias_rps)?;
     estimate_with(signals, options, &references, gyro_bias_rps)
 }
 
@@ -169,7 +174,7 @@ fn estimate_with(
 pub fn velocity_profile(signals: &StrideSignals, options: &StrideOptions) -> Result<Vec<[f64; 2]>> {
     let mut running = Vec::with_capacity(signals.omega_rps.len());
     let gyro_bias_rps = stride_gyro_bias_rps(signals, options);
-    let references = pendulum_references(signals, options.sensor_to_ankle_m, gyro_bias_rps)?;
+    let references = pendulum_references(signals, options, gyro_bias_rps)?;
     let (_, compensation, _) = fit_stride(signals, options, &references, gyro_bias_rps, |at| {
         running.push(*at)
     })?;
@@ -296,12 +301,13 @@ fn integrate(
     StrideIntegrals { end: running, area }
 }
 
-/// v_ref = (−L·ω, 0) at the first and last sample (Eq. 5.5 with the sign of
-/// conventions §1: the shank pivots about the still ankle at θ = 0).
-/// Errors for strides of fewer than 3 samples.
+/// v_ref = ω × (d, L) = (−L·ω, d·ω) at the first and last sample (Eq. 5.5
+/// with the sign of conventions §1 and the sensor's forward offset d: the
+/// shank pivots about the still ankle at θ = 0). Errors for strides of
+/// fewer than 3 samples.
 fn pendulum_references(
     signals: &StrideSignals,
-    sensor_to_ankle_m: f64,
+    options: &StrideOptions,
     gyro_bias_rps: f64,
 ) -> Result<ReferenceVelocities> {
     let [first, _, .., last] = signals.omega_rps else {
@@ -311,9 +317,20 @@ fn pendulum_references(
         )));
     };
     Ok(ReferenceVelocities {
-        start_mps: pendulum_velocity_mps(sensor_to_ankle_m, first - gyro_bias_rps),
-        end_mps: pendulum_velocity_mps(sensor_to_ankle_m, last - gyro_bias_rps),
+        start_mps: options.pendulum_velocity_mps(first - gyro_bias_rps),
+        end_mps: options.pendulum_velocity_mps(last - gyro_bias_rps),
     })
+}
+
+impl StrideOptions {
+    /// The sensor's velocity at a shank-vertical instant with the ankle
+    /// still, world axes (x, y), m/s: ω × (d, L) = (−L·ω, d·ω) for ω in
+    /// rad/s (Eq. 5.5 with the sign of conventions §1, plus the forward
+    /// offset d).
+    pub fn pendulum_velocity_mps(&self, omega_rps: f64) -> [f64; 2] {
+        let [x, _] = pendulum_velocity_mps(self.sensor_to_ankle_m, omega_rps);
+        [x, self.sensor_forward_m * omega_rps]
+    }
 }
 
 /// The inverted-pendulum sensor velocity at a shank-vertical instant,
@@ -860,6 +877,7 @@ mod tests {
             let signals = StrideSignals { dt_s, omega_rps: &omega, acc_t_mps2: &acc_t, acc_n_mps2: &acc_n };
             let options = StrideOptions {
                 sensor_to_ankle_m,
+                sensor_forward_m: 0.0,
                 model: ErrorModel::ALL[model_index],
                 bias: BiasHypothesis::ALL[bias_index],
                 remove_angle_drift: model_index % 2 == 0,

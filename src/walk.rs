@@ -48,7 +48,7 @@ use crate::events::{RejectReason, StrideEvents};
 use crate::recording::SagittalSignals;
 use crate::result::{StrideResult, WalkDistance};
 use crate::stats::mean;
-use crate::stride::{estimate_segment, pendulum_velocity_mps, StrideOptions, StrideSignals};
+use crate::stride::{estimate_segment, StrideOptions, StrideSignals};
 use crate::GRAVITY_MPS2;
 
 /// When the shank counts as standing still.
@@ -353,7 +353,7 @@ pub fn initiation_segment(
     let omega = channel(&signals.omega_rps, range)?;
     let references = ReferenceVelocities {
         start_mps: [0.0, 0.0],
-        end_mps: pendulum_velocity_mps(options.sensor_to_ankle_m, last(omega)?),
+        end_mps: options.pendulum_velocity_mps(last(omega)?),
     };
     let segment = StrideSignals {
         dt_s: signals.dt_s(),
@@ -386,7 +386,7 @@ pub fn termination_segment(
     let range = shank_vertical..=standing;
     let omega = channel(&signals.omega_rps, range.clone())?;
     let references = ReferenceVelocities {
-        start_mps: pendulum_velocity_mps(options.sensor_to_ankle_m, first(omega)?),
+        start_mps: options.pendulum_velocity_mps(first(omega)?),
         end_mps: [0.0, 0.0],
     };
     let segment = StrideSignals {

@@ -58,6 +58,7 @@ use std::collections::VecDeque;
 use std::ops::RangeInclusive;
 
 use crate::alignment::Mounting;
+use crate::ankle::estimate_ankle;
 use crate::error::{Error, Result};
 use crate::events::{
     detect_in_filtered, DetectionSignals, EventParams, RejectReason, SignalAxis, StrideEvents,
@@ -69,6 +70,7 @@ use crate::measure::{integration_signals, measure_stride, stride_options};
 use crate::pipeline::AnalysisOptions;
 use crate::recording::{ImuRecording, Leg, SagittalSignals, UniformRecording};
 use crate::resample::{to_uniform_on_grid, Grid};
+use crate::result::AnkleReport;
 use crate::result::StrideResult;
 use crate::streaming::ImuSample;
 use crate::stride::StrideOptions;
@@ -265,8 +267,10 @@ impl Window {
         };
         WindowMeasurer {
             raw: &self.signals,
+            leg,
             options,
             stride_options: stride_options(leg, options),
+            ankle: None,
             integration: None,
             view_offset: self.from,
             view_events,
@@ -281,8 +285,13 @@ impl Window {
 struct WindowMeasurer<'a> {
     /// The window's projected signals.
     raw: &'a SagittalSignals,
+    leg: Leg,
     options: &'a AnalysisOptions,
     stride_options: StrideOptions,
+    /// Where the sensor sits relative to the ankle, decided with the
+    /// integration signals: from the window's strides when the options ask
+    /// for it ([`crate::ankle`]).
+    ankle: Option<AnkleReport>,
     integration: Option<SagittalSignals>,
     /// Window index of the view's first sample.
     view_offset: usize,
@@ -303,6 +312,35 @@ impl WindowMeasurer<'_> {
         }
     }
 
+    /// The sensor's position relative to the ankle for the window's
+    /// strides: always fitted to their foot-flat samples and reported
+    /// ([`crate::ankle`]); used for the strides only when the options ask
+    /// for it and the fit is determined, else the options' distance.
+    fn find_ankle(&self, integration: &SagittalSignals, strides: &[StrideEvents]) -> AnkleReport {
+        let given = *self.options.sensor_to_ankle_m.get(self.leg);
+        let wanted = *self.options.ankle_from_data.get(self.leg);
+        let (fit, refused) = match estimate_ankle(integration, strides) {
+            Ok(fit) => (Some(fit), None),
+            Err(reason) => (None, Some(reason)),
+        };
+        match fit {
+            Some(fit) if wanted => AnkleReport {
+                source: "data".into(),
+                sensor_to_ankle_m: fit.sensor_to_ankle_m,
+                sensor_forward_m: fit.sensor_forward_m,
+                fit: Some(fit),
+                refused: None,
+            },
+            _ => AnkleReport {
+                source: if wanted { "fallback" } else { "options" }.into(),
+                sensor_to_ankle_m: given,
+                sensor_forward_m: 0.0,
+                fit,
+                refused,
+            },
+        }
+    }
+
     /// The result of a stride whose indices count from the view's start.
     fn measure(&mut self, view_events: &StrideEvents) -> Result<StrideResult> {
         let integration = match self.integration.take() {
@@ -314,7 +352,16 @@ impl WindowMeasurer<'_> {
                     self.view_events.iter().map(|e| self.in_window(e)).collect();
                 let filled =
                     fill_gaps_from_strides(self.raw, &strides, self.measured.clone(), self.options);
-                integration_signals(&filled, self.options)?
+                let integration = integration_signals(&filled, self.options)?;
+                // The fit takes the signals before the integration
+                // low-pass: at 10 Hz it spreads the heel-strike impact into
+                // the foot flat and rounds off ω̇ (error-free simulated walks
+                // at 1.6 m/s: L 1.3 cm short filtered, 1 mm unfiltered).
+                let ankle = self.find_ankle(&filled, &strides);
+                self.stride_options.sensor_to_ankle_m = ankle.sensor_to_ankle_m;
+                self.stride_options.sensor_forward_m = ankle.sensor_forward_m;
+                self.ankle = Some(ankle);
+                integration
             }
         };
         let window_events = self.in_window(view_events);
@@ -337,6 +384,8 @@ pub(crate) struct FinalPass {
     pub window: Option<Window>,
     /// Its integration signals, when a stride needed them.
     pub integration: Option<SagittalSignals>,
+    /// The ankle the strides were measured with, when there were any.
+    pub ankle: Option<AnkleReport>,
 }
 
 /// The rolling window of one leg.
@@ -532,6 +581,7 @@ impl LegWindow {
             strides: Vec::new(),
             window: None,
             integration: None,
+            ankle: None,
         };
         let Some(plan) = self.plan else {
             return Ok(nothing);
@@ -618,10 +668,12 @@ impl LegWindow {
             self.stride_count += 1;
         }
         let integration = measurer.integration;
+        let ankle = measurer.ankle;
         self.trim(&plan, window.first_index + n - 1);
         Ok(FinalPass {
             strides: out,
             integration,
+            ankle,
             window: Some(window),
         })
     }

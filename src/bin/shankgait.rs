@@ -67,17 +67,22 @@ struct AnalyzeArgs {
 /// What the analysis may be told, shared by `analyze` and `batch`.
 #[derive(Args)]
 struct Choices {
-    /// Sensor-to-ankle distance for both legs, m.
+    /// Sensor-to-ankle distance for both legs, m (default 0.25).
     // Negative numbers are taken as values so that the range check can say
     // what is wrong with them, instead of clap reading "-0.2" as a flag.
-    #[arg(long, default_value_t = pipeline::DEFAULT_SENSOR_TO_ANKLE_M, allow_negative_numbers = true)]
-    sensor_to_ankle: f64,
+    #[arg(long, allow_negative_numbers = true)]
+    sensor_to_ankle: Option<f64>,
     /// Sensor-to-ankle distance of the left leg, m (overrides --sensor-to-ankle).
     #[arg(long, allow_negative_numbers = true)]
     sensor_to_ankle_left: Option<f64>,
     /// Sensor-to-ankle distance of the right leg, m (overrides --sensor-to-ankle).
     #[arg(long, allow_negative_numbers = true)]
     sensor_to_ankle_right: Option<f64>,
+    /// Use the sensor's position relative to the ankle fitted to the
+    /// recording (reported in the JSON as `ankle`) for the legs whose
+    /// distance is not given; falls back to the distance with a notice.
+    #[arg(long)]
+    ankle_from_data: bool,
     /// Sensor-error model.
     #[arg(long, default_value_t = ErrorModel::default())]
     model: ErrorModel,
@@ -110,10 +115,20 @@ impl Choices {
             }
             None => None,
         };
+        let given = |leg: Option<f64>| leg.or(self.sensor_to_ankle);
+        let (left, right) = (
+            given(self.sensor_to_ankle_left),
+            given(self.sensor_to_ankle_right),
+        );
+        let distance = |given: Option<f64>| given.unwrap_or(pipeline::DEFAULT_SENSOR_TO_ANKLE_M);
         Ok(AnalysisOptions {
             sensor_to_ankle_m: LegPair {
-                left: self.sensor_to_ankle_left.unwrap_or(self.sensor_to_ankle),
-                right: self.sensor_to_ankle_right.unwrap_or(self.sensor_to_ankle),
+                left: distance(left),
+                right: distance(right),
+            },
+            ankle_from_data: LegPair {
+                left: self.ankle_from_data && left.is_none(),
+                right: self.ankle_from_data && right.is_none(),
             },
             model: self.model,
             bias: self.bias,

@@ -1,0 +1,239 @@
+//! The ankle joint found from the recording: where the sensor sits
+//! relative to the ankle, per leg, from the kinematic constraint that the
+//! ankle is (nearly) still while the foot is flat.
+//!
+//! For any point of a rigid body, the sensor's acceleration is the
+//! ankle's plus ω̇ × r + ω × (ω × r), r the sensor's position relative to
+//! the ankle. With the ankle still, in the shank's sagittal frame (t
+//! forward, n along the shank, ω about z; conventions §1) and with gravity
+//! g·(sin θ, cos θ) in that frame at shank angle θ, the measured specific
+//! force is
+//!
+//! ```text
+//! f_t − g·sin θ = −ω̇·L − ω²·d + b_t
+//! f_n − g·cos θ =  ω̇·d − ω²·L + b_n
+//! ```
+//!
+//! for the sensor at r = (d, L): d in front of the shank axis, L above the
+//! ankle along it. Over all foot-flat samples of a recording this is a
+//! linear least-squares problem in (L, d) and a constant (b_t, b_n) per
+//! stance: the joint-position
+//! formulation of IMU-based joint-centre estimation (Seel, Raisch &
+//! Schauer, Sensors 2014; Crabolu et al., J Biomech 2017; Olsson et al.,
+//! Sensors 2020), here with the fixed point the ground under the foot
+//! rather than a second segment. The constant b absorbs what a constant
+//! does not let the lever arm explain: the accelerometer's bias, its scale
+//! error on the gravity-dominated shank axis, and the small tilt of the
+//! frame when the shank-vertical instant is not exactly θ = 0. L is fixed
+//! mostly by the tangential row (ω̇ changes sign at the shank-vertical
+//! instant, where ω has its stance maximum), d by the normal row and the
+//! variation of ω² over the interval.
+//!
+//! θ is integrated from θ = 0 at the stride's shank-vertical start with
+//! the stride's constant gyro bias removed (the stride's own assumption,
+//! [`crate::stride`]); ω̇ is the central difference of ω. The signals are
+//! taken before the integration low-pass (the caller's choice,
+//! [`crate::window`]): the least squares averages the noise, while the
+//! filter would smear the heel-strike impact into the foot flat.
+//!
+//! **Foot flat** is taken, per stride, as the samples from halfway between
+//! the previous heel strike and the shank-vertical instant to a quarter of
+//! the way from it to toe off. In Perry's phases (*Gait Analysis*, 1992)
+//! the foot is flat from the end of loading response (≈ 12 % of the cycle)
+//! until heel rise (≈ 31 %), and the shank passes the vertical in between;
+//! the interval is kept well inside that, on the heel-off side most,
+//! because heel rise moves the ankle.
+//!
+//! The lateral component of r is not estimated: a rotation about the
+//! sagittal axis z does not move a point along z, and the out-of-plane
+//! rates are too small to fix it. Neither does the pendulum velocity need
+//! it (ω × r along z has no sagittal part).
+//!
+//! An estimate is refused (and the caller falls back to the given or
+//! default distance, with a notice) when there are too few foot-flat
+//! samples, when the fit does not determine L and d to a centimetre, or
+//! when the sensor would sit where no shank sensor can
+//! ([`AnkleEstimate`], [`estimate_ankle`]).
+
+use nalgebra::{Matrix2, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::events::StrideEvents;
+use crate::recording::SagittalSignals;
+use crate::GRAVITY_MPS2;
+
+/// Share of the heel strike → shank-vertical time, counted back from the
+/// shank-vertical instant, taken as foot flat.
+pub const FOOT_FLAT_BEFORE_VERTICAL: f64 = 0.5;
+/// Share of the shank-vertical → toe off time, counted from the
+/// shank-vertical instant, taken as foot flat (heel rise comes first).
+pub const FOOT_FLAT_AFTER_VERTICAL: f64 = 0.25;
+
+/// Fewest strides an estimate is made from.
+pub const MIN_STRIDES: usize = 5;
+/// Largest standard error of L or d accepted, m: the accuracy the
+/// estimate is meant to have (a centimetre).
+pub const MAX_STANDARD_ERROR_M: f64 = 0.01;
+/// Where a shank sensor can sit, m: L above the ankle within the shank
+/// (an adult shank is some 0.35–0.5 m long), d on the skin within 15 cm
+/// of the shank axis.
+pub const L_RANGE_M: (f64, f64) = (0.03, 0.55);
+pub const D_RANGE_M: (f64, f64) = (-0.15, 0.15);
+
+/// The sensor's position relative to the ankle joint, found from the data,
+/// in the shank frame (conventions §1: t forward, n along the shank).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AnkleEstimate {
+    /// L: the sensor's height above the ankle along the shank, m.
+    pub sensor_to_ankle_m: f64,
+    /// d: the sensor's distance in front of the shank axis, m (negative
+    /// behind it).
+    pub sensor_forward_m: f64,
+    /// Standard errors of L and d from the fit's residual, m (samples
+    /// treated as independent, so a lower bound).
+    pub standard_error_m: [f64; 2],
+    /// RMS residual of the fit, m/s².
+    pub residual_rms_mps2: f64,
+    /// Foot-flat samples and strides the estimate used.
+    pub samples: usize,
+    pub strides: usize,
+}
+
+/// Estimates the sensor's position relative to the ankle from the
+/// foot-flat samples of the valid strides `events` of `signals` (the
+/// integration signals, indices into them). Errors, in words, when the
+/// recording does not determine it (see the module doc).
+pub fn estimate_ankle(
+    signals: &SagittalSignals,
+    events: &[StrideEvents],
+) -> Result<AnkleEstimate, String> {
+    let dt = signals.dt_s();
+    let fs = signals.sample_rate_hz;
+    let (omega, acc_t, acc_n) = (&signals.omega_rps, &signals.acc_t_mps2, &signals.acc_n_mps2);
+    let n = omega.len().min(acc_t.len()).min(acc_n.len());
+    // Rows ([ω̇ and ω² regressors], y) of each stance, keyed by its
+    // shank-vertical sample: a stance's foot flat spans the end of one
+    // stride and the start of the next.
+    let mut rows: Vec<(usize, [f64; 2], f64)> = Vec::new();
+    let mut strides = 0usize;
+    for e in events {
+        if !e.is_valid() || e.end >= n || e.end < e.start + 3 {
+            continue;
+        }
+        let (Some(to_s), Some(hs_s)) = (e.toe_off_s, e.heel_strike_s) else {
+            continue;
+        };
+        if !(to_s > e.start_s && hs_s > to_s && hs_s < e.end_s) {
+            continue;
+        }
+        let to = e.start as f64 + (to_s - e.start_s) * fs;
+        let hs = e.start as f64 + (hs_s - e.start_s) * fs;
+        let range = e.start..=e.end;
+        let stride_omega = &omega[range.clone()];
+        let steps = stride_omega.len() - 1;
+        let bias = 0.5 * stride_omega.windows(2).map(|p| p[0] + p[1]).sum::<f64>() / steps as f64;
+        // θ from 0 at the start (trapezoid, bias removed): it returns to 0
+        // at the end, so the samples before the next vertical instant use
+        // the same integral.
+        let mut theta = vec![0.0; stride_omega.len()];
+        for k in 1..theta.len() {
+            theta[k] =
+                theta[k - 1] + 0.5 * dt * (stride_omega[k - 1] + stride_omega[k] - 2.0 * bias);
+        }
+        let after_end = e.start as f64 + FOOT_FLAT_AFTER_VERTICAL * (to - e.start as f64);
+        let before_start = e.end as f64 - FOOT_FLAT_BEFORE_VERTICAL * (e.end as f64 - hs);
+        let after = (e.start..=after_end.floor() as usize).map(|k| (e.start, k));
+        let before = ((before_start.ceil() as usize).max(e.start)..=e.end).map(|k| (e.end, k));
+        let before_rows = rows.len();
+        for (stance, k) in after.chain(before) {
+            if k == 0 || k + 1 >= n {
+                continue;
+            }
+            let w = omega[k] - bias;
+            let w_dot = (omega[k + 1] - omega[k - 1]) / (2.0 * dt);
+            let (sin, cos) = theta[k - e.start].sin_cos();
+            // Tangential and normal rows, each with the stance's own
+            // constant: the key tells them apart.
+            rows.push((2 * stance, [-w_dot, -w * w], acc_t[k] - GRAVITY_MPS2 * sin));
+            rows.push((
+                2 * stance + 1,
+                [-w * w, w_dot],
+                acc_n[k] - GRAVITY_MPS2 * cos,
+            ));
+        }
+        if rows.len() > before_rows {
+            strides += 1;
+        }
+    }
+    if strides < MIN_STRIDES {
+        return Err(format!(
+            "{strides} strides with foot flat found (at least {MIN_STRIDES} needed)"
+        ));
+    }
+    // Each stance's constants (b_t, b_n) eliminated by centring its rows
+    // (Frisch–Waugh): they absorb what varies from stance to stance but not
+    // within one — the accelerometer's drifting bias, the shank's small
+    // tilt at the detected vertical instant.
+    rows.sort_by_key(|r| r.0);
+    let mut normal = Matrix2::<f64>::zeros();
+    let mut rhs = Vector2::<f64>::zeros();
+    let mut yy = 0.0;
+    let mut groups = 0usize;
+    for group in rows.chunk_by(|a, b| a.0 == b.0) {
+        let count = group.len() as f64;
+        let mean_a = group.iter().fold(Vector2::zeros(), |s: Vector2<f64>, r| {
+            s + Vector2::from(r.1)
+        }) / count;
+        let mean_y = group.iter().map(|r| r.2).sum::<f64>() / count;
+        for r in group {
+            let a = Vector2::from(r.1) - mean_a;
+            let y = r.2 - mean_y;
+            normal += a * a.transpose();
+            rhs += a * y;
+            yy += y * y;
+        }
+        groups += 1;
+    }
+    let Some(inverse) = normal.try_inverse() else {
+        return Err("the foot-flat samples do not determine the ankle (singular fit)".into());
+    };
+    let x = inverse * rhs;
+    let residual_ss = (yy - 2.0 * x.dot(&rhs) + (x.transpose() * normal * x)[0]).max(0.0);
+    let dof = rows.len().saturating_sub(2 + groups).max(1);
+    let variance = residual_ss / dof as f64;
+    let se = [
+        (variance * inverse[(0, 0)]).sqrt(),
+        (variance * inverse[(1, 1)]).sqrt(),
+    ];
+    let estimate = AnkleEstimate {
+        sensor_to_ankle_m: x[0],
+        sensor_forward_m: x[1],
+        standard_error_m: se,
+        residual_rms_mps2: (residual_ss / rows.len() as f64).sqrt(),
+        samples: rows.len() / 2,
+        strides,
+    };
+    check(&estimate)?;
+    Ok(estimate)
+}
+
+fn check(e: &AnkleEstimate) -> Result<(), String> {
+    let (l, d) = (e.sensor_to_ankle_m, e.sensor_forward_m);
+    if !(l.is_finite() && d.is_finite() && e.standard_error_m.iter().all(|s| s.is_finite())) {
+        return Err("the fit is not a finite number".into());
+    }
+    if e.standard_error_m.iter().any(|&s| s > MAX_STANDARD_ERROR_M) {
+        return Err(format!(
+            "the fit leaves the sensor's height ±{:.3} m and forward offset ±{:.3} m \
+             (needs ±{MAX_STANDARD_ERROR_M} m): too little motion in foot flat",
+            e.standard_error_m[0], e.standard_error_m[1]
+        ));
+    }
+    if !(L_RANGE_M.0..=L_RANGE_M.1).contains(&l) || !(D_RANGE_M.0..=D_RANGE_M.1).contains(&d) {
+        return Err(format!(
+            "the fit puts the sensor {l:.3} m above and {d:.3} m in front of the ankle, \
+             where no shank sensor sits"
+        ));
+    }
+    Ok(())
+}
