@@ -6,7 +6,7 @@
 
 use shankgait::error_models::{BiasHypothesis, ErrorModel};
 use shankgait::evaluation::{benchmark_configs, evaluate_models, AccuracySummary};
-use shankgait::pipeline::AnalysisOptions;
+use shankgait::pipeline::{AnalysisOptions, LegPair};
 use shankgait::resample::Interpolation;
 use shankgait::simulator::SensorErrors;
 
@@ -161,6 +161,10 @@ fn main() {
     with(
         "gaps bridged by the line alone (thesis; no stride shape)",
         &|o| o.gaps.stride_shape = false,
+    );
+    with(
+        "ankle from the data (L, d fitted per leg, not the true L)",
+        &|o| o.ankle_from_data = LegPair::both(true),
     );
     with("all thesis choices together", &|o| {
         o.gaps.stride_shape = false;

@@ -47,10 +47,39 @@ fn run(label: &str, options: &AnalysisOptions) -> Vec<TreadmillResult> {
     results
 }
 
+/// Each person's mean speed error per leg, % of belt speed.
+fn per_person(label: &str, results: &[TreadmillResult]) {
+    println!("\n| person | leg | mean error % ({label}) |\n|---|---|---|");
+    let mut people: Vec<&str> = results.iter().map(|r| r.trial.subject.as_str()).collect();
+    people.dedup();
+    for person in people {
+        for leg in Leg::BOTH {
+            let errors: Vec<f64> = results
+                .iter()
+                .filter(|r| r.trial.subject == person)
+                .filter_map(|r| {
+                    let (_, s, ..) = r.legs.iter().find(|(l, ..)| *l == leg)?;
+                    Some(100.0 * (s - r.trial.belt_speed_mps) / r.trial.belt_speed_mps)
+                })
+                .collect();
+            let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+            println!("| {person} | {leg} | {mean:+.1} |");
+        }
+    }
+}
+
 fn main() {
     let defaults = AnalysisOptions::default();
     println!("| | left: bias [95 % limits] m/s (%RMSE) | right: bias [95 % limits] m/s (%RMSE) | mean SLR |\n|---|---|---|---|");
     let results = run("default (L = 0.25 m)", &defaults);
+    let from_data = AnalysisOptions {
+        ankle_from_data: LegPair::both(true),
+        ..defaults.clone()
+    };
+    let data_results = run(
+        "ankle from the data (L, d fitted per leg and trial)",
+        &from_data,
+    );
     for l in [0.20, 0.30, 0.35] {
         let options = AnalysisOptions {
             sensor_to_ankle_m: LegPair::both(l),
@@ -83,6 +112,39 @@ fn main() {
                 model,
                 ..defaults.clone()
             },
+        );
+    }
+    for (label, results) in [
+        ("default", &results),
+        ("ankle from the data", &data_results),
+    ] {
+        per_person(label, results);
+    }
+    println!("\n| trial | fitted ankle left: L, d m (source) | fitted ankle right: L, d m (source) |\n|---|---|---|");
+    for r in &data_results {
+        let ankle = |leg: Leg| {
+            r.ankles
+                .iter()
+                .find(|(l, _)| *l == leg)
+                .and_then(|(_, a)| a.as_ref())
+                .map_or("–".to_string(), |a| {
+                    format!(
+                        "{:.3}, {:+.3} ({}{})",
+                        a.sensor_to_ankle_m,
+                        a.sensor_forward_m,
+                        a.source,
+                        a.refused
+                            .as_ref()
+                            .map_or(String::new(), |r| format!(": {r}"))
+                    )
+                })
+        };
+        println!(
+            "| {} {} | {} | {} |",
+            r.trial.subject,
+            r.trial.trial,
+            ankle(Leg::Left),
+            ankle(Leg::Right)
         );
     }
     println!("\n| trial | belt m/s | left m/s (valid/rejected) | right m/s (valid/rejected) | SLR |\n|---|---|---|---|---|");

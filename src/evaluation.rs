@@ -402,6 +402,8 @@ pub struct TreadmillResult {
     /// (leg, trial-mean speed m/s, valid strides, rejected strides).
     pub legs: Vec<(Leg, f64, usize, usize)>,
     pub slr: Option<f64>,
+    /// Each leg's sensor position relative to the ankle and its source.
+    pub ankles: Vec<(Leg, Option<crate::result::AnkleReport>)>,
 }
 
 /// Analyses one treadmill trial from `dir` with `options`.
@@ -432,10 +434,17 @@ pub fn analyze_treadmill_trial(
                 .map(|speed| (leg, speed, r.summary.stride_count, rejected))
         })
         .collect();
+    let ankles = analysis
+        .result
+        .legs
+        .iter()
+        .map(|(leg, r)| (leg, r.ankle.clone()))
+        .collect();
     Ok(TreadmillResult {
         trial: trial.clone(),
         legs,
         slr: analysis.result.symmetry.slr,
+        ankles,
     })
 }
 
