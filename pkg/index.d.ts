@@ -26,6 +26,11 @@ export interface AnalysisOptions {
    * in the pendulum velocity instead of `sensor_to_ankle_m` (default false).
    */
   ankle_from_data?: { left?: boolean; right?: boolean };
+  /**
+   * Average the pendulum boundary conditions over the foot flat next to each
+   * shank-vertical instant (at most 0.1 s) instead of the instant (default false).
+   */
+  stance_reference?: boolean;
   /** Error model (default 'cabscs-sm-numeric'). */
   model?: ErrorModel;
   /** Bias direction assumed by the cabscs-sm models (default 'shank-axis'). */

@@ -15,7 +15,35 @@ use crate::filter::ZeroPhaseLowPass;
 use crate::pipeline::AnalysisOptions;
 use crate::recording::{Leg, SagittalSignals};
 use crate::result::StrideResult;
-use crate::stride::{estimate_stride, StrideEstimate, StrideOptions, StrideSignals};
+use crate::stride::{
+    estimate_stride_over_stance, StillSpans, StrideEstimate, StrideOptions, StrideSignals,
+};
+
+/// The foot-flat samples next to a stride's shank-vertical ends, as
+/// [`crate::ankle`] takes them (halfway back to heel strike, a quarter of
+/// the way on to toe off), at most [`STANCE_REFERENCE_MAX_S`] each; none
+/// without both events.
+fn still_spans(events: &StrideEvents, dt_s: f64) -> StillSpans {
+    match (events.toe_off_s, events.heel_strike_s) {
+        (Some(to), Some(hs)) if to > events.start_s && hs > to && hs < events.end_s => StillSpans {
+            start: (crate::ankle::FOOT_FLAT_AFTER_VERTICAL * (to - events.start_s) / dt_s).floor()
+                as usize,
+            end: (crate::ankle::FOOT_FLAT_BEFORE_VERTICAL * (events.end_s - hs) / dt_s).floor()
+                as usize,
+        },
+        _ => StillSpans::default(),
+    }
+    .capped((STANCE_REFERENCE_MAX_S / dt_s).round() as usize)
+}
+
+/// The longest foot-flat span each pendulum boundary condition is averaged
+/// over, s ([`StrideOptions::stance_reference`]). The span's velocity comes
+/// from integrating the acceleration with θ taken as 0 at the detected
+/// shank-vertical instant, so a tilt error θ₀ there adds g·θ₀ per second to
+/// it: a tenth of a second keeps that at the size of the instant's own
+/// errors. Not fitted: 0.03, 0.06 and 0.1 s were measured (docs/accuracy.md
+/// §7) and the round figure kept.
+pub const STANCE_REFERENCE_MAX_S: f64 = 0.1;
 
 pub(crate) fn stride_signals<'a>(
     signals: &'a SagittalSignals,
@@ -45,6 +73,7 @@ pub(crate) fn stride_options(leg: Leg, options: &AnalysisOptions) -> StrideOptio
         model: options.model,
         bias: options.bias,
         remove_angle_drift: options.remove_angle_drift,
+        stance_reference: options.stance_reference,
     }
 }
 
@@ -82,7 +111,7 @@ pub(crate) fn measure_stride(
         });
     let estimate = match &events.rejection {
         Some(reason) => Err(reason.to_string()),
-        None => estimate_stride(&signals, options)
+        None => estimate_stride_over_stance(&signals, options, still_spans(events, signals.dt_s))
             .map(|estimate| match heading_change_rad {
                 Some(change) => along_heading(estimate, change),
                 None => estimate,

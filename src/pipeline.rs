@@ -125,6 +125,13 @@ pub struct AnalysisOptions {
     pub bias: BiasHypothesis,
     /// Remove each stride's gyro drift (see [`StrideOptions::remove_angle_drift`]).
     pub remove_angle_drift: bool,
+    /// Pendulum boundary conditions averaged over the foot flat next to
+    /// each shank-vertical end (at most 0.1 s) instead of taken at the
+    /// instant ([`StrideOptions::stance_reference`],
+    /// [`crate::stride::estimate_stride_over_stance`]). Off by default: it
+    /// halves the treadmill recordings' limits of agreement but is not
+    /// better on the simulator (docs/accuracy.md §7).
+    pub stance_reference: bool,
     /// Makes SLR paretic / non-paretic.
     pub paretic: Option<Leg>,
     pub filters: FilterSettings,
@@ -154,6 +161,7 @@ impl Default for AnalysisOptions {
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: StrideOptions::default().remove_angle_drift,
+            stance_reference: false,
             paretic: None,
             filters: FilterSettings::default(),
             events: EventParams::default(),

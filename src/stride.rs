@@ -69,6 +69,29 @@ pub struct StrideOptions {
     /// projection by almost a degree by the end of a stride. Segments that
     /// do not end shank-vertical ([`estimate_segment`]) are left alone.
     pub remove_angle_drift: bool,
+    /// Takes the pendulum boundary conditions over the foot-flat samples
+    /// next to each shank-vertical end ([`StillSpans`],
+    /// [`estimate_stride_over_stance`]) instead of at the instant alone.
+    pub stance_reference: bool,
+}
+
+/// Foot-flat samples of a stride next to its shank-vertical ends: `start`
+/// samples after the first (excluded), `end` before the last. 0 and 0 is
+/// the instant alone.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StillSpans {
+    pub start: usize,
+    pub end: usize,
+}
+
+impl StillSpans {
+    /// The spans shortened to at most `most` samples each.
+    pub fn capped(self, most: usize) -> StillSpans {
+        StillSpans {
+            start: self.start.min(most),
+            end: self.end.min(most),
+        }
+    }
 }
 
 impl Default for StrideOptions {
@@ -79,6 +102,7 @@ impl Default for StrideOptions {
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: true,
+            stance_reference: false,
         }
     }
 }
@@ -120,6 +144,102 @@ pub fn estimate_stride(signals: &StrideSignals, options: &StrideOptions) -> Resu
     let gyro_bias_rps = stride_gyro_bias_rps(signals, options);
     let references = pendulum_references(signals, options, gyro_bias_rps)?;
     estimate_with(signals, options, &references, gyro_bias_rps)
+}
+
+/// [`estimate_stride`] with the pendulum boundary conditions taken over
+/// the foot-flat samples `spans` next to the stride's ends (when
+/// `options.stance_reference`; else at the instants): the start velocity is
+/// the one that makes the integrated velocity's mean over the start span
+/// equal the mean pendulum velocity ω × (d, L) there, and the end velocity
+/// the mean pendulum velocity over the end span carried to the end by the
+/// integrated acceleration. The ankle is still over the whole span, not
+/// only at the shank-vertical instant, so the mean is less sensitive to
+/// that instant's exact timing and to ω's noise at one sample; the
+/// integration over the short span (a tenth of a second or so) adds little
+/// drift.
+pub fn estimate_stride_over_stance(
+    signals: &StrideSignals,
+    options: &StrideOptions,
+    spans: StillSpans,
+) -> Result<StrideEstimate> {
+    if !options.stance_reference || spans == StillSpans::default() {
+        return estimate_stride(signals, options);
+    }
+    validate(signals, options)?;
+    let gyro_bias_rps = stride_gyro_bias_rps(signals, options);
+    let references = stance_references(signals, options, gyro_bias_rps, spans)?;
+    estimate_with(signals, options, &references, gyro_bias_rps)
+}
+
+/// The boundary velocities of [`estimate_stride_over_stance`].
+fn stance_references(
+    signals: &StrideSignals,
+    options: &StrideOptions,
+    gyro_bias_rps: f64,
+    spans: StillSpans,
+) -> Result<ReferenceVelocities> {
+    let n = signals.omega_rps.len();
+    if n < 3 || spans.start + spans.end + 2 > n {
+        return pendulum_references(signals, options, gyro_bias_rps);
+    }
+    let half_dt = 0.5 * signals.dt_s;
+    // θ and the world acceleration R(θ)·f − (0, g) at every sample, and
+    // its running integral u(k) from the first sample.
+    let mut theta = 0.0;
+    let mut velocity_change = Vec::with_capacity(n);
+    let mut pendulum = Vec::with_capacity(n);
+    let mut running = [0.0, 0.0];
+    let mut previous: Option<(f64, [f64; 2])> = None;
+    for k in 0..n {
+        let omega = signals.omega_rps[k] - gyro_bias_rps;
+        if let Some((previous_omega, _)) = previous {
+            theta += half_dt * (previous_omega + omega);
+        }
+        let direction = cos_sin(theta);
+        let [fx, fy] = rotate(direction, [signals.acc_t_mps2[k], signals.acc_n_mps2[k]]);
+        let acceleration = [fx, fy - crate::GRAVITY_MPS2];
+        if let Some((_, previous_acceleration)) = previous {
+            running[0] += half_dt * (previous_acceleration[0] + acceleration[0]);
+            running[1] += half_dt * (previous_acceleration[1] + acceleration[1]);
+        }
+        velocity_change.push(running);
+        let lever = [
+            -options.sensor_to_ankle_m * omega,
+            options.sensor_forward_m * omega,
+        ];
+        pendulum.push(rotate(direction, lever));
+        previous = Some((omega, acceleration));
+    }
+    let mean = |range: std::ops::RangeInclusive<usize>, value: &dyn Fn(usize) -> [f64; 2]| {
+        let count = range.clone().count() as f64;
+        let sum = range.fold([0.0, 0.0], |s, k| {
+            let v = value(k);
+            [s[0] + v[0], s[1] + v[1]]
+        });
+        [sum[0] / count, sum[1] / count]
+    };
+    let last = n - 1;
+    let total = velocity_change[last];
+    // v(k) = v(0) + u(k): the start velocity whose mean over the span is
+    // the pendulum's; v(T) = v(k) + (u(T) − u(k)) likewise at the end.
+    let start_mps = mean(0..=spans.start, &|k| {
+        [
+            pendulum[k][0] - velocity_change[k][0],
+            pendulum[k][1] - velocity_change[k][1],
+        ]
+    });
+    let end_mps = mean(last - spans.end..=last, &|k| {
+        [
+            pendulum[k][0] + total[0] - velocity_change[k][0],
+            pendulum[k][1] + total[1] - velocity_change[k][1],
+        ]
+    });
+    if !(start_mps.iter().chain(&end_mps).all(|v| v.is_finite())) {
+        return Err(rejected(
+            "the stance's reference velocity is not a finite number".to_string(),
+        ));
+    }
+    Ok(ReferenceVelocities { start_mps, end_mps })
 }
 
 /// Estimates a segment of walking that is not a stride between two
@@ -881,6 +1001,7 @@ mod tests {
                 model: ErrorModel::ALL[model_index],
                 bias: BiasHypothesis::ALL[bias_index],
                 remove_angle_drift: model_index % 2 == 0,
+                stance_reference: false,
             };
             if let Ok(estimate) = estimate_stride(&signals, &options) {
                 proptest::prop_assert!(estimate.speed_mps.is_finite() && estimate.incline_pct.is_finite());

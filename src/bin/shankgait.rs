@@ -83,6 +83,11 @@ struct Choices {
     /// distance is not given; falls back to the distance with a notice.
     #[arg(long)]
     ankle_from_data: bool,
+    /// Average the pendulum boundary conditions over the foot flat next to
+    /// each shank-vertical instant (at most 0.1 s) instead of taking them
+    /// at the instant.
+    #[arg(long)]
+    stance_reference: bool,
     /// Sensor-error model.
     #[arg(long, default_value_t = ErrorModel::default())]
     model: ErrorModel,
@@ -130,6 +135,7 @@ impl Choices {
                 left: self.ankle_from_data && left.is_none(),
                 right: self.ankle_from_data && right.is_none(),
             },
+            stance_reference: self.stance_reference,
             model: self.model,
             bias: self.bias,
             paretic: self.paretic,

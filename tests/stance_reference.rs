@@ -1,0 +1,79 @@
+//! The pendulum boundary conditions averaged over foot flat
+//! (`AnalysisOptions::stance_reference`, `src/stride.rs`) against the
+//! simulator's truth: trial speed and incline of error-free and realistic
+//! walks at 0.5, 1.0 and 1.5 m/s, lateral and anterior mounts, with the
+//! instant (default) and over foot flat. docs/accuracy.md §7 has the full
+//! benchmark and the real recordings.
+
+use shankgait::pipeline::{analyze_recordings, AnalysisOptions};
+use shankgait::simulator::{simulate, GaitPattern, MountingPreset, SensorErrors, SimulationConfig};
+use shankgait::Leg;
+
+#[test]
+fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
+    let mut worst = [[0.0f64; 2]; 2]; // [instant, foot flat] × [speed %, incline points]
+    for (i, &speed) in [0.5, 1.0, 1.5].iter().enumerate() {
+        for realistic in [false, true] {
+            let mount = if i % 2 == 0 {
+                MountingPreset::Lateral
+            } else {
+                MountingPreset::AnteriorTibia
+            };
+            let config = SimulationConfig {
+                seed: 900 + i as u64,
+                incline_pct: [-5.0, 0.0, 5.0][i],
+                standing_s: if i == 1 { 0.0 } else { 3.0 },
+                midstance_offset_s: 0.01,
+                gait: if i == 2 {
+                    GaitPattern::hemiparetic(Leg::Right)
+                } else {
+                    GaitPattern::Symmetric
+                },
+                mounting: [mount, mount],
+                errors: if realistic {
+                    SensorErrors::realistic()
+                } else {
+                    SensorErrors::none()
+                },
+                ..SimulationConfig::ideal(speed)
+            };
+            let sim = simulate(&config).unwrap();
+            for (k, stance_reference) in [false, true].into_iter().enumerate() {
+                let options = AnalysisOptions {
+                    stance_reference,
+                    ..AnalysisOptions::default()
+                };
+                let analysis =
+                    analyze_recordings(&sim.legs("simulated"), &options, &mut |_| {}).unwrap();
+                for (leg, result) in analysis.result.legs.iter() {
+                    let truth = sim.truth.leg(leg);
+                    let steady: Vec<_> = truth.strides.iter().filter(|s| s.steady).collect();
+                    let true_speed =
+                        steady.iter().map(|s| s.speed_mps).sum::<f64>() / steady.len() as f64;
+                    let speed_error =
+                        100.0 * (result.summary.speed_mps.unwrap() - true_speed) / true_speed;
+                    let incline_error = result.summary.incline_pct.unwrap() - config.incline_pct;
+                    println!(
+                        "{speed} m/s realistic={realistic} {leg} over foot flat={stance_reference}: \
+                         speed {speed_error:+.2} %, incline {incline_error:+.2} points"
+                    );
+                    worst[k][0] = worst[k][0].max(speed_error.abs());
+                    worst[k][1] = worst[k][1].max(incline_error.abs());
+                }
+            }
+        }
+    }
+    println!(
+        "worst [speed %, incline points]: instant {:?}, foot flat {:?}",
+        worst[0], worst[1]
+    );
+    // Measured: worst speed 1.63 % (instant) and 1.59 % (foot flat), worst
+    // incline 0.56 and 0.69 grade points. Over foot flat is no better on
+    // the simulator: its ankle is exactly still, and with the 10 ms offset
+    // between θ = 0 and the detected instant, integrating over the span
+    // adds g·θ₀ per second (error-free inclines −0.16…−0.23 → −0.19…−0.34).
+    for w in worst {
+        assert!(w[0] < 2.0 && w[1] < 1.0, "{w:?}");
+    }
+    assert!(worst[1][0] < worst[0][0] + 0.2, "speed {worst:?}");
+}
