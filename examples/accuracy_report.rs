@@ -166,6 +166,10 @@ fn main() {
         "ankle from the data (L, d fitted per leg, not the true L)",
         &|o| o.ankle_from_data = LegPair::both(true),
     );
+    with(
+        "pendulum boundary conditions over foot flat (≤ 0.1 s)",
+        &|o| o.stance_reference = true,
+    );
     with("all thesis choices together", &|o| {
         o.gaps.stride_shape = false;
         o.bias = BiasHypothesis::EqualAxes;

@@ -80,6 +80,14 @@ fn main() {
         "ankle from the data (L, d fitted per leg and trial)",
         &from_data,
     );
+    let stance = AnalysisOptions {
+        stance_reference: true,
+        ..defaults.clone()
+    };
+    let stance_results = run(
+        "pendulum boundary conditions over foot flat (≤ 0.1 s)",
+        &stance,
+    );
     for l in [0.20, 0.30, 0.35] {
         let options = AnalysisOptions {
             sensor_to_ankle_m: LegPair::both(l),
@@ -117,6 +125,7 @@ fn main() {
     for (label, results) in [
         ("default", &results),
         ("ankle from the data", &data_results),
+        ("boundary conditions over foot flat", &stance_results),
     ] {
         per_person(label, results);
     }
