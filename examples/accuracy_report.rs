@@ -9,6 +9,7 @@ use shankgait::evaluation::{benchmark_configs, evaluate_models, AccuracySummary}
 use shankgait::pipeline::{AnalysisOptions, LegPair};
 use shankgait::resample::Interpolation;
 use shankgait::simulator::SensorErrors;
+use shankgait::stride::PendulumReference;
 
 const HEADER: &str = "| | trial speed %RMSE | trial speed bias % | stride speed %RMSE | incline RMSE (grade pts) | incline max err | stance % median err | stance % max err | TO median ms | HS median ms | strides missed | spurious |\n|---|---|---|---|---|---|---|---|---|---|---|---|";
 
@@ -167,8 +168,16 @@ fn main() {
         &|o| o.ankle_from_data = LegPair::both(true),
     );
     with(
-        "pendulum boundary conditions over foot flat (≤ 0.1 s)",
-        &|o| o.stance_reference = true,
+        "pendulum boundary conditions over foot flat, after the opening and before the closing instant (≤ 0.1 s)",
+        &|o| o.pendulum_reference = PendulumReference::AfterBefore,
+    );
+    with(
+        "pendulum boundary conditions over the foot flat before each instant (≤ 0.1 s)",
+        &|o| o.pendulum_reference = PendulumReference::FootFlat,
+    );
+    with(
+        "pendulum boundary conditions over foot flat centred on each instant (≤ 0.1 s)",
+        &|o| o.pendulum_reference = PendulumReference::Centred,
     );
     with("all thesis choices together", &|o| {
         o.gaps.stride_shape = false;
@@ -185,5 +194,20 @@ fn main() {
         let summary = evaluate_models(&configs, &[options.model], options)
             .expect("the benchmark trials analyse");
         println!("{}", row(label, &summary[0]));
+    }
+    let error_free = benchmark_configs(trials, 2026, SensorErrors::none());
+    println!(
+        "\n### {} with the pendulum boundary conditions taken in turn, {trials} trials, no \
+         sensor errors\n\n{HEADER}",
+        defaults.model
+    );
+    for reference in PendulumReference::ALL {
+        let options = AnalysisOptions {
+            pendulum_reference: reference,
+            ..defaults.clone()
+        };
+        let summary = evaluate_models(&error_free, &[options.model], &options)
+            .expect("the benchmark trials analyse");
+        println!("{}", row(reference.name(), &summary[0]));
     }
 }

@@ -10,6 +10,7 @@ use shankgait::evaluation::{
 };
 use shankgait::pipeline::{AnalysisOptions, LegPair};
 use shankgait::stats::{bland_altman, percent_rmse};
+use shankgait::stride::PendulumReference;
 use shankgait::Leg;
 
 fn run(label: &str, options: &AnalysisOptions) -> Vec<TreadmillResult> {
@@ -81,12 +82,28 @@ fn main() {
         &from_data,
     );
     let stance = AnalysisOptions {
-        stance_reference: true,
+        pendulum_reference: PendulumReference::AfterBefore,
         ..defaults.clone()
     };
     let stance_results = run(
-        "pendulum boundary conditions over foot flat (≤ 0.1 s)",
+        "pendulum boundary conditions over foot flat, after the opening and before the closing instant (≤ 0.1 s)",
         &stance,
+    );
+    let before = AnalysisOptions {
+        pendulum_reference: PendulumReference::FootFlat,
+        ..defaults.clone()
+    };
+    let before_results = run(
+        "pendulum boundary conditions over the foot flat before each instant (≤ 0.1 s)",
+        &before,
+    );
+    let centred = AnalysisOptions {
+        pendulum_reference: PendulumReference::Centred,
+        ..defaults.clone()
+    };
+    let centred_results = run(
+        "pendulum boundary conditions over foot flat centred on each instant (≤ 0.1 s)",
+        &centred,
     );
     for l in [0.20, 0.30, 0.35] {
         let options = AnalysisOptions {
@@ -125,7 +142,18 @@ fn main() {
     for (label, results) in [
         ("default", &results),
         ("ankle from the data", &data_results),
-        ("boundary conditions over foot flat", &stance_results),
+        (
+            "boundary conditions over foot flat, after/before",
+            &stance_results,
+        ),
+        (
+            "boundary conditions over the foot flat before",
+            &before_results,
+        ),
+        (
+            "boundary conditions over foot flat, centred",
+            &centred_results,
+        ),
     ] {
         per_person(label, results);
     }

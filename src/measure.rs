@@ -16,28 +16,88 @@ use crate::pipeline::AnalysisOptions;
 use crate::recording::{Leg, SagittalSignals};
 use crate::result::StrideResult;
 use crate::stride::{
-    estimate_stride_over_stance, StillSpans, StrideEstimate, StrideOptions, StrideSignals,
+    estimate_stride_over_stance, PendulumReference, StanceSignals, StillSpans, StrideEstimate,
+    StrideOptions, StrideSignals,
 };
 
-/// The foot-flat samples next to a stride's shank-vertical ends, as
-/// [`crate::ankle`] takes them (halfway back to heel strike, a quarter of
-/// the way on to toe off), at most [`STANCE_REFERENCE_MAX_S`] each; none
-/// without both events.
-fn still_spans(events: &StrideEvents, dt_s: f64) -> StillSpans {
-    match (events.toe_off_s, events.heel_strike_s) {
-        (Some(to), Some(hs)) if to > events.start_s && hs > to && hs < events.end_s => StillSpans {
-            start: (crate::ankle::FOOT_FLAT_AFTER_VERTICAL * (to - events.start_s) / dt_s).floor()
-                as usize,
-            end: (crate::ankle::FOOT_FLAT_BEFORE_VERTICAL * (events.end_s - hs) / dt_s).floor()
-                as usize,
+/// The foot-flat samples around a stride's shank-vertical ends that
+/// `reference` asks for, as [`crate::ankle`] takes the foot flat (halfway
+/// back to heel strike before an instant, a quarter of the way on to toe
+/// off after it), at most [`STANCE_REFERENCE_MAX_S`] each: none without
+/// both events. The span before the opening instant is as long as the one
+/// before the closing instant (the previous stride's heel strike is not
+/// among the events; under the cap they are the same length). An end whose
+/// samples `integration` does not hold (a stride at the start or end of a
+/// recording or window), or holds only as non-finite values, falls back to
+/// its instant.
+fn still_spans(
+    events: &StrideEvents,
+    integration: &SagittalSignals,
+    reference: PendulumReference,
+) -> StillSpans {
+    let dt_s = integration.dt_s();
+    let most = (STANCE_REFERENCE_MAX_S / dt_s).round() as usize;
+    let (before, after) = match (events.toe_off_s, events.heel_strike_s) {
+        (Some(to), Some(hs)) if to > events.start_s && hs > to && hs < events.end_s => (
+            ((crate::ankle::FOOT_FLAT_BEFORE_VERTICAL * (events.end_s - hs) / dt_s).floor()
+                as usize)
+                .min(most),
+            ((crate::ankle::FOOT_FLAT_AFTER_VERTICAL * (to - events.start_s) / dt_s).floor()
+                as usize)
+                .min(most),
+        ),
+        _ => return StillSpans::default(),
+    };
+    let mut spans = match reference {
+        PendulumReference::Instant => StillSpans::default(),
+        PendulumReference::AfterBefore => StillSpans {
+            start_after: after,
+            end_before: before,
+            ..StillSpans::default()
         },
-        _ => StillSpans::default(),
+        PendulumReference::FootFlat => StillSpans {
+            start_before: before,
+            end_before: before,
+            ..StillSpans::default()
+        },
+        PendulumReference::Centred => {
+            let half = before.min(after).min(most / 2);
+            StillSpans {
+                start_before: half,
+                start_after: half,
+                end_before: half,
+                end_after: half,
+            }
+        }
+    };
+    let held = |range: std::ops::RangeInclusive<usize>| {
+        [
+            &integration.omega_rps,
+            &integration.acc_t_mps2,
+            &integration.acc_n_mps2,
+        ]
+        .iter()
+        .all(|channel| {
+            channel
+                .get(range.clone())
+                .is_some_and(|values| values.iter().all(|v| v.is_finite()))
+        })
+    };
+    let opening_held = events
+        .start
+        .checked_sub(spans.start_before)
+        .is_some_and(|from| held(from..=events.start));
+    if !opening_held {
+        (spans.start_before, spans.start_after) = (0, 0);
     }
-    .capped((STANCE_REFERENCE_MAX_S / dt_s).round() as usize)
+    if !held(events.end..=events.end + spans.end_after) {
+        (spans.end_before, spans.end_after) = (0, 0);
+    }
+    spans
 }
 
 /// The longest foot-flat span each pendulum boundary condition is averaged
-/// over, s ([`StrideOptions::stance_reference`]). The span's velocity comes
+/// over, s ([`StrideOptions::pendulum_reference`]). The span's velocity comes
 /// from integrating the acceleration with θ taken as 0 at the detected
 /// shank-vertical instant, so a tilt error θ₀ there adds g·θ₀ per second to
 /// it: a tenth of a second keeps that at the size of the instant's own
@@ -58,6 +118,26 @@ pub(crate) fn stride_signals<'a>(
     }
 }
 
+/// The stride's samples with those its `spans` reach before and after it
+/// ([`still_spans`] makes sure `integration` holds them).
+fn stance_signals<'a>(
+    integration: &'a SagittalSignals,
+    events: &StrideEvents,
+    spans: StillSpans,
+) -> StanceSignals<'a> {
+    let range = events.start - spans.start_before..=events.end + spans.end_after;
+    StanceSignals {
+        signals: StrideSignals {
+            dt_s: integration.dt_s(),
+            omega_rps: &integration.omega_rps[range.clone()],
+            acc_t_mps2: &integration.acc_t_mps2[range.clone()],
+            acc_n_mps2: &integration.acc_n_mps2[range],
+        },
+        lead: spans.start_before,
+        lag: spans.end_after,
+    }
+}
+
 fn low_pass(signal: &[f64], cutoff_hz: Option<f64>, sample_rate_hz: f64) -> Result<Vec<f64>> {
     match cutoff_hz {
         Some(fc) => ZeroPhaseLowPass::new(fc, sample_rate_hz)?.apply(signal),
@@ -73,7 +153,7 @@ pub(crate) fn stride_options(leg: Leg, options: &AnalysisOptions) -> StrideOptio
         model: options.model,
         bias: options.bias,
         remove_angle_drift: options.remove_angle_drift,
-        stance_reference: options.stance_reference,
+        pendulum_reference: options.pendulum_reference,
     }
 }
 
@@ -95,7 +175,8 @@ pub(crate) fn integration_signals(
 /// One stride's reported result: its events, and its numbers when the
 /// events allow estimating it, with what kind of stride it is
 /// ([`crate::activity`]). `integration` must hold the stride's samples
-/// `events.start..=events.end`.
+/// `events.start..=events.end`; the boundary conditions over foot flat
+/// also read the samples before and after them that it holds.
 pub(crate) fn measure_stride(
     events: &StrideEvents,
     integration: &SagittalSignals,
@@ -103,6 +184,7 @@ pub(crate) fn measure_stride(
     activity: &ActivityParams,
 ) -> StrideResult {
     let signals = stride_signals(integration, events);
+    let spans = still_spans(events, integration, options.pendulum_reference);
     let heading_change_rad = integration
         .off_plane_rps
         .get(events.start..=events.end)
@@ -111,12 +193,14 @@ pub(crate) fn measure_stride(
         });
     let estimate = match &events.rejection {
         Some(reason) => Err(reason.to_string()),
-        None => estimate_stride_over_stance(&signals, options, still_spans(events, signals.dt_s))
-            .map(|estimate| match heading_change_rad {
-                Some(change) => along_heading(estimate, change),
-                None => estimate,
-            })
-            .map_err(|e| format!("estimation failed: {e}")),
+        None => {
+            estimate_stride_over_stance(&stance_signals(integration, events, spans), options, spans)
+                .map(|estimate| match heading_change_rad {
+                    Some(change) => along_heading(estimate, change),
+                    None => estimate,
+                })
+                .map_err(|e| format!("estimation failed: {e}"))
+        }
     };
     stride_result(events, estimate, heading_change_rad, activity)
 }

@@ -28,7 +28,7 @@ use crate::measure::{stride_options, stride_signals};
 use crate::recording::{ImuRecording, Leg, SagittalSignals, UniformRecording};
 use crate::resample::{check_recording, GapPolicy};
 use crate::result::{AnalysisResult, LegFailure, MountingReport};
-use crate::stride::{velocity_profile, StrideOptions};
+use crate::stride::{velocity_profile, PendulumReference, StrideOptions};
 use crate::trial;
 use crate::wear::WearParams;
 
@@ -125,13 +125,11 @@ pub struct AnalysisOptions {
     pub bias: BiasHypothesis,
     /// Remove each stride's gyro drift (see [`StrideOptions::remove_angle_drift`]).
     pub remove_angle_drift: bool,
-    /// Pendulum boundary conditions averaged over the foot flat next to
-    /// each shank-vertical end (at most 0.1 s) instead of taken at the
-    /// instant ([`StrideOptions::stance_reference`],
-    /// [`crate::stride::estimate_stride_over_stance`]). Off by default: it
-    /// halves the treadmill recordings' limits of agreement but is not
-    /// better on the simulator (docs/accuracy.md §7).
-    pub stance_reference: bool,
+    /// Where the pendulum boundary conditions are taken: at each
+    /// shank-vertical instant or averaged over the foot flat next to it (at
+    /// most 0.1 s) ([`StrideOptions::pendulum_reference`],
+    /// [`crate::stride::estimate_stride_over_stance`], docs/accuracy.md §7).
+    pub pendulum_reference: PendulumReference,
     /// Makes SLR paretic / non-paretic.
     pub paretic: Option<Leg>,
     pub filters: FilterSettings,
@@ -161,7 +159,7 @@ impl Default for AnalysisOptions {
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: StrideOptions::default().remove_angle_drift,
-            stance_reference: false,
+            pendulum_reference: PendulumReference::Instant,
             paretic: None,
             filters: FilterSettings::default(),
             events: EventParams::default(),

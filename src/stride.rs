@@ -16,7 +16,7 @@
 //! [`estimate_stride`]. [`velocity_profile`] runs the same pass and keeps
 //! the per-sample values for plots (thesis Fig. 5.2, 5.5).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::error_models::{
@@ -69,27 +69,85 @@ pub struct StrideOptions {
     /// projection by almost a degree by the end of a stride. Segments that
     /// do not end shank-vertical ([`estimate_segment`]) are left alone.
     pub remove_angle_drift: bool,
-    /// Takes the pendulum boundary conditions over the foot-flat samples
-    /// next to each shank-vertical end ([`StillSpans`],
-    /// [`estimate_stride_over_stance`]) instead of at the instant alone.
-    pub stance_reference: bool,
+    /// Where the pendulum boundary conditions are taken: at the
+    /// shank-vertical instants, or over foot-flat samples next to them
+    /// ([`PendulumReference`], [`StillSpans`],
+    /// [`estimate_stride_over_stance`]).
+    pub pendulum_reference: PendulumReference,
 }
 
-/// Foot-flat samples of a stride next to its shank-vertical ends: `start`
-/// samples after the first (excluded), `end` before the last. 0 and 0 is
-/// the instant alone.
+/// Where a stride's pendulum boundary conditions v_ref = ω × (d, L) are
+/// taken (docs/accuracy.md §7).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PendulumReference {
+    /// At the shank-vertical instant alone (thesis Eq. 5.5).
+    #[default]
+    Instant,
+    /// Start over the foot flat after the opening instant (a quarter of
+    /// the way to toe off), end over the foot flat before the closing one
+    /// (halfway back to heel strike).
+    AfterBefore,
+    /// Both over the foot flat before their instant (halfway back from it
+    /// to heel strike), where the ankle is still even at speed: the start
+    /// over the samples that end the previous stride.
+    FootFlat,
+    /// Both over a span centred on their instant.
+    Centred,
+}
+
+impl PendulumReference {
+    /// Every variant.
+    pub const ALL: [PendulumReference; 4] = [
+        PendulumReference::Instant,
+        PendulumReference::AfterBefore,
+        PendulumReference::FootFlat,
+        PendulumReference::Centred,
+    ];
+
+    /// The command line's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PendulumReference::Instant => "instant",
+            PendulumReference::AfterBefore => "after-before",
+            PendulumReference::FootFlat => "foot-flat",
+            PendulumReference::Centred => "centred",
+        }
+    }
+}
+
+/// Foot-flat samples around a stride's shank-vertical ends, each end's
+/// instant included: `start_before` samples before the opening instant and
+/// `start_after` after it, `end_before` before the closing instant and
+/// `end_after` after it. All 0 is the instants alone.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StillSpans {
-    pub start: usize,
-    pub end: usize,
+    pub start_before: usize,
+    pub start_after: usize,
+    pub end_before: usize,
+    pub end_after: usize,
 }
 
-impl StillSpans {
-    /// The spans shortened to at most `most` samples each.
-    pub fn capped(self, most: usize) -> StillSpans {
-        StillSpans {
-            start: self.start.min(most),
-            end: self.end.min(most),
+/// A stride's samples with `lead` samples before its opening
+/// shank-vertical instant and `lag` after its closing one: the stride is
+/// `signals[lead..len − lag]`.
+#[derive(Debug, Clone, Copy)]
+pub struct StanceSignals<'a> {
+    pub signals: StrideSignals<'a>,
+    pub lead: usize,
+    pub lag: usize,
+}
+
+impl<'a> StanceSignals<'a> {
+    /// The stride alone (empty when `lead` and `lag` overlap).
+    pub fn stride(&self) -> StrideSignals<'a> {
+        let n = self.signals.omega_rps.len();
+        let range = self.lead.min(n)..n.saturating_sub(self.lag).max(self.lead.min(n));
+        StrideSignals {
+            dt_s: self.signals.dt_s,
+            omega_rps: &self.signals.omega_rps[range.clone()],
+            acc_t_mps2: &self.signals.acc_t_mps2[range.clone()],
+            acc_n_mps2: &self.signals.acc_n_mps2[range],
         }
     }
 }
@@ -102,7 +160,7 @@ impl Default for StrideOptions {
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: true,
-            stance_reference: false,
+            pendulum_reference: PendulumReference::Instant,
         }
     }
 }
@@ -147,58 +205,74 @@ pub fn estimate_stride(signals: &StrideSignals, options: &StrideOptions) -> Resu
 }
 
 /// [`estimate_stride`] with the pendulum boundary conditions taken over
-/// the foot-flat samples `spans` next to the stride's ends (when
-/// `options.stance_reference`; else at the instants): the start velocity is
-/// the one that makes the integrated velocity's mean over the start span
-/// equal the mean pendulum velocity ω × (d, L) there, and the end velocity
-/// the mean pendulum velocity over the end span carried to the end by the
-/// integrated acceleration. The ankle is still over the whole span, not
-/// only at the shank-vertical instant, so the mean is less sensitive to
-/// that instant's exact timing and to ω's noise at one sample; the
-/// integration over the short span (a tenth of a second or so) adds little
-/// drift.
+/// the foot-flat samples `spans` around the stride's ends (the stride is
+/// `stance.stride()`, and `stance` holds the samples the spans reach
+/// before and after it): the start velocity is the one that makes the
+/// integrated velocity's mean over the start span equal the mean pendulum
+/// velocity ω × (d, L) there, and the end velocity the mean pendulum
+/// velocity over the end span carried to the end by the integrated
+/// acceleration. The ankle is still over the whole span, not only at the
+/// shank-vertical instant, so the mean is less sensitive to that instant's
+/// exact timing and to ω's noise at one sample; the integration over the
+/// short span (a tenth of a second or so) adds little drift. θ is 0 at the
+/// opening instant, the gyro bias the stride's alone. Without spans, or
+/// when `stance` does not hold them, the instants.
 pub fn estimate_stride_over_stance(
-    signals: &StrideSignals,
+    stance: &StanceSignals,
     options: &StrideOptions,
     spans: StillSpans,
 ) -> Result<StrideEstimate> {
-    if !options.stance_reference || spans == StillSpans::default() {
-        return estimate_stride(signals, options);
+    let signals = stance.stride();
+    if spans == StillSpans::default() {
+        return estimate_stride(&signals, options);
     }
-    validate(signals, options)?;
-    let gyro_bias_rps = stride_gyro_bias_rps(signals, options);
-    let references = stance_references(signals, options, gyro_bias_rps, spans)?;
-    estimate_with(signals, options, &references, gyro_bias_rps)
+    validate(&signals, options)?;
+    let gyro_bias_rps = stride_gyro_bias_rps(&signals, options);
+    let references = stance_references(stance, options, gyro_bias_rps, spans)?;
+    estimate_with(&signals, options, &references, gyro_bias_rps)
 }
 
 /// The boundary velocities of [`estimate_stride_over_stance`].
 fn stance_references(
-    signals: &StrideSignals,
+    stance: &StanceSignals,
     options: &StrideOptions,
     gyro_bias_rps: f64,
     spans: StillSpans,
 ) -> Result<ReferenceVelocities> {
+    let signals = &stance.signals;
     let n = signals.omega_rps.len();
-    if n < 3 || spans.start + spans.end + 2 > n {
-        return pendulum_references(signals, options, gyro_bias_rps);
+    let stride = stance.stride();
+    let (first, last) = (stance.lead, n.saturating_sub(stance.lag + 1));
+    let fits = n >= 3
+        && stride.omega_rps.len() >= 3
+        && signals.acc_t_mps2.len() == n
+        && signals.acc_n_mps2.len() == n
+        && spans.start_before <= first
+        && first + spans.start_after + spans.end_before < last
+        && last + spans.end_after < n;
+    if !fits {
+        return pendulum_references(&stride, options, gyro_bias_rps);
     }
     let half_dt = 0.5 * signals.dt_s;
-    // θ and the world acceleration R(θ)·f − (0, g) at every sample, and
-    // its running integral u(k) from the first sample.
-    let mut theta = 0.0;
+    // θ from every sample, 0 at the opening instant.
+    let mut theta = vec![0.0; n];
+    for k in 1..n {
+        theta[k] = theta[k - 1]
+            + half_dt * (signals.omega_rps[k - 1] + signals.omega_rps[k] - 2.0 * gyro_bias_rps);
+    }
+    let theta_first = theta[first];
+    // The world acceleration R(θ)·f − (0, g) and its running integral
+    // u(k), 0 at the opening instant; the pendulum velocity at every sample.
     let mut velocity_change = Vec::with_capacity(n);
     let mut pendulum = Vec::with_capacity(n);
     let mut running = [0.0, 0.0];
-    let mut previous: Option<(f64, [f64; 2])> = None;
-    for k in 0..n {
+    let mut previous: Option<[f64; 2]> = None;
+    for (k, &angle) in theta.iter().enumerate() {
         let omega = signals.omega_rps[k] - gyro_bias_rps;
-        if let Some((previous_omega, _)) = previous {
-            theta += half_dt * (previous_omega + omega);
-        }
-        let direction = cos_sin(theta);
+        let direction = cos_sin(angle - theta_first);
         let [fx, fy] = rotate(direction, [signals.acc_t_mps2[k], signals.acc_n_mps2[k]]);
         let acceleration = [fx, fy - crate::GRAVITY_MPS2];
-        if let Some((_, previous_acceleration)) = previous {
+        if let Some(previous_acceleration) = previous {
             running[0] += half_dt * (previous_acceleration[0] + acceleration[0]);
             running[1] += half_dt * (previous_acceleration[1] + acceleration[1]);
         }
@@ -208,7 +282,11 @@ fn stance_references(
             options.sensor_forward_m * omega,
         ];
         pendulum.push(rotate(direction, lever));
-        previous = Some((omega, acceleration));
+        previous = Some(acceleration);
+    }
+    let origin = velocity_change[first];
+    for u in &mut velocity_change {
+        *u = [u[0] - origin[0], u[1] - origin[1]];
     }
     let mean = |range: std::ops::RangeInclusive<usize>, value: &dyn Fn(usize) -> [f64; 2]| {
         let count = range.clone().count() as f64;
@@ -218,17 +296,19 @@ fn stance_references(
         });
         [sum[0] / count, sum[1] / count]
     };
-    let last = n - 1;
     let total = velocity_change[last];
-    // v(k) = v(0) + u(k): the start velocity whose mean over the span is
-    // the pendulum's; v(T) = v(k) + (u(T) − u(k)) likewise at the end.
-    let start_mps = mean(0..=spans.start, &|k| {
-        [
-            pendulum[k][0] - velocity_change[k][0],
-            pendulum[k][1] - velocity_change[k][1],
-        ]
-    });
-    let end_mps = mean(last - spans.end..=last, &|k| {
+    // v(k) = v(first) + u(k): the start velocity whose mean over the span
+    // is the pendulum's; v(last) = v(k) + (u(last) − u(k)) likewise.
+    let start_mps = mean(
+        first - spans.start_before..=first + spans.start_after,
+        &|k| {
+            [
+                pendulum[k][0] - velocity_change[k][0],
+                pendulum[k][1] - velocity_change[k][1],
+            ]
+        },
+    );
+    let end_mps = mean(last - spans.end_before..=last + spans.end_after, &|k| {
         [
             pendulum[k][0] + total[0] - velocity_change[k][0],
             pendulum[k][1] + total[1] - velocity_change[k][1],
@@ -1001,7 +1081,7 @@ mod tests {
                 model: ErrorModel::ALL[model_index],
                 bias: BiasHypothesis::ALL[bias_index],
                 remove_angle_drift: model_index % 2 == 0,
-                stance_reference: false,
+                pendulum_reference: PendulumReference::Instant,
             };
             if let Ok(estimate) = estimate_stride(&signals, &options) {
                 proptest::prop_assert!(estimate.speed_mps.is_finite() && estimate.incline_pct.is_finite());

@@ -7,6 +7,7 @@
 
 use shankgait::pipeline::{analyze_recordings, AnalysisOptions};
 use shankgait::simulator::{simulate, GaitPattern, MountingPreset, SensorErrors, SimulationConfig};
+use shankgait::stride::PendulumReference;
 use shankgait::Leg;
 
 #[test]
@@ -38,9 +39,13 @@ fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
                 ..SimulationConfig::ideal(speed)
             };
             let sim = simulate(&config).unwrap();
-            for (k, stance_reference) in [false, true].into_iter().enumerate() {
+            for (k, pendulum_reference) in
+                [PendulumReference::Instant, PendulumReference::AfterBefore]
+                    .into_iter()
+                    .enumerate()
+            {
                 let options = AnalysisOptions {
-                    stance_reference,
+                    pendulum_reference,
                     ..AnalysisOptions::default()
                 };
                 let analysis =
@@ -54,8 +59,9 @@ fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
                         100.0 * (result.summary.speed_mps.unwrap() - true_speed) / true_speed;
                     let incline_error = result.summary.incline_pct.unwrap() - config.incline_pct;
                     println!(
-                        "{speed} m/s realistic={realistic} {leg} over foot flat={stance_reference}: \
-                         speed {speed_error:+.2} %, incline {incline_error:+.2} points"
+                        "{speed} m/s realistic={realistic} {leg} {}: \
+                         speed {speed_error:+.2} %, incline {incline_error:+.2} points",
+                        pendulum_reference.name()
                     );
                     worst[k][0] = worst[k][0].max(speed_error.abs());
                     worst[k][1] = worst[k][1].max(incline_error.abs());

@@ -17,6 +17,7 @@ use shankgait::error_models::{BiasHypothesis, ErrorModel};
 use shankgait::pipeline::{self, AnalysisOptions, LegPair};
 use shankgait::result::AnalysisResult;
 use shankgait::simulator::{self, FreeLivingConfig, SimulationConfig};
+use shankgait::stride::PendulumReference;
 use shankgait::{io, Leg};
 
 #[derive(Parser)]
@@ -41,6 +42,26 @@ enum Command {
     Batch(BatchArgs),
     /// Show the layout, units and sampling rate detected in a file.
     Inspect { file: PathBuf },
+}
+
+/// [`PendulumReference`] on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+enum PendulumReferenceArg {
+    Instant,
+    AfterBefore,
+    FootFlat,
+    Centred,
+}
+
+impl From<PendulumReferenceArg> for PendulumReference {
+    fn from(arg: PendulumReferenceArg) -> Self {
+        match arg {
+            PendulumReferenceArg::Instant => PendulumReference::Instant,
+            PendulumReferenceArg::AfterBefore => PendulumReference::AfterBefore,
+            PendulumReferenceArg::FootFlat => PendulumReference::FootFlat,
+            PendulumReferenceArg::Centred => PendulumReference::Centred,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -83,11 +104,11 @@ struct Choices {
     /// distance is not given; falls back to the distance with a notice.
     #[arg(long)]
     ankle_from_data: bool,
-    /// Average the pendulum boundary conditions over the foot flat next to
-    /// each shank-vertical instant (at most 0.1 s) instead of taking them
-    /// at the instant.
-    #[arg(long)]
-    stance_reference: bool,
+    /// Where the pendulum boundary conditions are taken: at each
+    /// shank-vertical instant, or averaged over the foot flat next to it
+    /// (at most 0.1 s).
+    #[arg(long, value_enum, default_value_t = PendulumReferenceArg::Instant)]
+    pendulum_reference: PendulumReferenceArg,
     /// Sensor-error model.
     #[arg(long, default_value_t = ErrorModel::default())]
     model: ErrorModel,
@@ -135,7 +156,7 @@ impl Choices {
                 left: self.ankle_from_data && left.is_none(),
                 right: self.ankle_from_data && right.is_none(),
             },
-            stance_reference: self.stance_reference,
+            pendulum_reference: self.pendulum_reference.into(),
             model: self.model,
             bias: self.bias,
             paretic: self.paretic,
