@@ -172,12 +172,8 @@ fn main() {
         &|o| o.pendulum_reference = PendulumReference::AfterBefore,
     );
     with(
-        "pendulum boundary conditions over the foot flat before each instant (≤ 0.1 s)",
-        &|o| o.pendulum_reference = PendulumReference::FootFlat,
-    );
-    with(
-        "pendulum boundary conditions over foot flat centred on each instant (≤ 0.1 s)",
-        &|o| o.pendulum_reference = PendulumReference::Centred,
+        "pendulum boundary conditions at the shank-vertical instant (thesis)",
+        &|o| o.pendulum_reference = PendulumReference::Instant,
     );
     with("all thesis choices together", &|o| {
         o.gaps.stride_shape = false;

@@ -89,21 +89,13 @@ fn main() {
         "pendulum boundary conditions over foot flat, after the opening and before the closing instant (≤ 0.1 s)",
         &stance,
     );
-    let before = AnalysisOptions {
-        pendulum_reference: PendulumReference::FootFlat,
+    let instant = AnalysisOptions {
+        pendulum_reference: PendulumReference::Instant,
         ..defaults.clone()
     };
-    let before_results = run(
-        "pendulum boundary conditions over the foot flat before each instant (≤ 0.1 s)",
-        &before,
-    );
-    let centred = AnalysisOptions {
-        pendulum_reference: PendulumReference::Centred,
-        ..defaults.clone()
-    };
-    let centred_results = run(
-        "pendulum boundary conditions over foot flat centred on each instant (≤ 0.1 s)",
-        &centred,
+    let instant_results = run(
+        "pendulum boundary conditions at the shank-vertical instant (thesis)",
+        &instant,
     );
     for l in [0.20, 0.30, 0.35] {
         let options = AnalysisOptions {
@@ -146,14 +138,7 @@ fn main() {
             "boundary conditions over foot flat, after/before",
             &stance_results,
         ),
-        (
-            "boundary conditions over the foot flat before",
-            &before_results,
-        ),
-        (
-            "boundary conditions over foot flat, centred",
-            &centred_results,
-        ),
+        ("boundary conditions at the instant", &instant_results),
     ] {
         per_person(label, results);
     }

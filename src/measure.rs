@@ -24,9 +24,10 @@ use crate::stride::{
 /// `reference` asks for, as [`crate::ankle`] takes the foot flat (halfway
 /// back to heel strike before an instant, a quarter of the way on to toe
 /// off after it), at most [`STANCE_REFERENCE_MAX_S`] each: none without
-/// both events. The span before the opening instant is as long as the one
-/// before the closing instant (the previous stride's heel strike is not
-/// among the events; under the cap they are the same length). An end whose
+/// both events; a centred span reaches half the cap each side, no further
+/// than either foot-flat span (the one after the closing instant and the
+/// one before the opening instant are taken as long as this stride's: the
+/// neighbouring strides' events are not among its own). An end whose
 /// samples `integration` does not hold (a stride at the start or end of a
 /// recording or window), or holds only as non-finite values, falls back to
 /// its instant.
@@ -52,11 +53,6 @@ fn still_spans(
         PendulumReference::Instant => StillSpans::default(),
         PendulumReference::AfterBefore => StillSpans {
             start_after: after,
-            end_before: before,
-            ..StillSpans::default()
-        },
-        PendulumReference::FootFlat => StillSpans {
-            start_before: before,
             end_before: before,
             ..StillSpans::default()
         },

@@ -159,7 +159,7 @@ impl Default for AnalysisOptions {
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: StrideOptions::default().remove_angle_drift,
-            pendulum_reference: PendulumReference::Instant,
+            pendulum_reference: StrideOptions::default().pendulum_reference,
             paretic: None,
             filters: FilterSettings::default(),
             events: EventParams::default(),

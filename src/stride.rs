@@ -82,26 +82,25 @@ pub struct StrideOptions {
 #[serde(rename_all = "kebab-case")]
 pub enum PendulumReference {
     /// At the shank-vertical instant alone (thesis Eq. 5.5).
-    #[default]
     Instant,
     /// Start over the foot flat after the opening instant (a quarter of
     /// the way to toe off), end over the foot flat before the closing one
     /// (halfway back to heel strike).
     AfterBefore,
-    /// Both over the foot flat before their instant (halfway back from it
-    /// to heel strike), where the ankle is still even at speed: the start
-    /// over the samples that end the previous stride.
-    FootFlat,
-    /// Both over a span centred on their instant.
+    /// Both over a span centred on their instant (at most half the cap
+    /// each side, and no longer than either foot-flat span): the default,
+    /// docs/accuracy.md §7. A tilt error at the detected instant adds as
+    /// much to the velocity carried from before it as it takes from the
+    /// velocity carried from after it, so it cancels to first order.
+    #[default]
     Centred,
 }
 
 impl PendulumReference {
     /// Every variant.
-    pub const ALL: [PendulumReference; 4] = [
+    pub const ALL: [PendulumReference; 3] = [
         PendulumReference::Instant,
         PendulumReference::AfterBefore,
-        PendulumReference::FootFlat,
         PendulumReference::Centred,
     ];
 
@@ -110,7 +109,6 @@ impl PendulumReference {
         match self {
             PendulumReference::Instant => "instant",
             PendulumReference::AfterBefore => "after-before",
-            PendulumReference::FootFlat => "foot-flat",
             PendulumReference::Centred => "centred",
         }
     }
@@ -160,7 +158,7 @@ impl Default for StrideOptions {
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: true,
-            pendulum_reference: PendulumReference::Instant,
+            pendulum_reference: PendulumReference::default(),
         }
     }
 }

@@ -43,12 +43,15 @@ fn trial_speed_agrees_with_the_belt() {
         assert_eq!(estimates.len(), 10, "{leg}: every trial gives a speed");
         let ba = bland_altman(&estimates, &belt).unwrap();
         println!("{leg}: {ba:?}");
-        // Measured: bias +0.072 (left) / +0.062 (right) m/s, limits of
-        // agreement −0.073…+0.217 / −0.069…+0.194 m/s.
-        assert!((0.0..0.10).contains(&ba.bias), "{leg}: bias {}", ba.bias);
-        assert!(ba.upper_limit - ba.lower_limit < 0.32, "{leg}: {ba:?}");
+        // Measured with the boundary conditions centred on the instants:
+        // bias +0.031 (left) / +0.030 (right) m/s, limits of agreement
+        // −0.042…+0.105 / −0.017…+0.077 m/s (at the instant alone it was
+        // +0.071 / +0.063, −0.077…+0.219 / −0.070…+0.195).
+        assert!((0.0..0.05).contains(&ba.bias), "{leg}: bias {}", ba.bias);
+        assert!(ba.upper_limit - ba.lower_limit < 0.18, "{leg}: {ba:?}");
     }
-    // Slow walking is within a few per cent (measured ≤ 2.5 % at 0.4 m/s).
+    // Slow walking is within a few per cent (measured ≤ 4.0 % at 0.4 m/s,
+    // MR001's paretic left leg; ≤ 2.5 % at the instant alone).
     for r in results.iter().filter(|r| r.trial.belt_speed_mps < 0.5) {
         for (leg, speed, valid, _) in &r.legs {
             let error = speed / r.trial.belt_speed_mps - 1.0;
@@ -71,7 +74,8 @@ fn trial_speed_agrees_with_the_belt() {
 #[test]
 fn stride_length_ratio_is_one_on_a_treadmill() {
     for r in results(&AnalysisOptions::default()) {
-        // Measured: every trial within 0.025 of 1.
+        // Measured: every trial within 0.036 of 1 (0.026 at the instant
+        // alone).
         let slr = r.slr.expect("both legs have strides");
         assert!(
             (slr - 1.0).abs() < 0.04,
@@ -83,7 +87,7 @@ fn stride_length_ratio_is_one_on_a_treadmill() {
 }
 
 #[test]
-fn sensitivity_to_the_sensor_to_ankle_distance_is_small() {
+fn bias_falls_with_the_sensor_to_ankle_distance() {
     let biases: Vec<f64> = [0.20, 0.35]
         .into_iter()
         .map(|l| {
@@ -95,8 +99,11 @@ fn sensitivity_to_the_sensor_to_ankle_distance_is_small() {
             bland_altman(&estimates, &belt).unwrap().bias
         })
         .collect();
-    // Measured: +0.063 m/s at 0.20 m, +0.061 m/s at 0.35 m (right leg); a
-    // longer lever raises the pendulum reference, so the bias falls.
+    // Measured: +0.041 m/s at 0.20 m, +0.008 m/s at 0.35 m (right leg); a
+    // longer lever raises the pendulum reference, so the bias falls. With
+    // the boundary conditions over foot flat the lever carries the speed
+    // (docs/accuracy.md §7); at the instant alone it hardly did (+0.063 →
+    // +0.062).
     assert!(biases[0] >= biases[1], "{biases:?}");
-    assert!(biases[0] - biases[1] < 0.03, "{biases:?}");
+    assert!(biases[0] - biases[1] < 0.04, "{biases:?}");
 }

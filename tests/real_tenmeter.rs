@@ -242,8 +242,10 @@ fn distance_walked_against_ten_metres() {
     // Measured with the product defaults (shank-axis bias, per-stride gyro
     // drift removal, gaps ≤ 0.1 s bridged): 65 of 66 recordings give a
     // distance (the one without ends 2 s after the walk with a drifting
-    // gyro), mean error −0.38 m, SD 0.48 m, %RMSE 6.1; left −0.49 m, right
-    // −0.28 m. With the thesis' choices (equal-axes bias, no drift removal)
+    // gyro), mean error −0.35 m, SD 0.48 m, %RMSE 6.0; left −0.46 m, right
+    // −0.25 m, with the pendulum boundary conditions centred on the
+    // shank-vertical instants (at the instant alone −0.39 ± 0.48 m, 6.1 %;
+    // docs/accuracy.md §7). With the thesis' choices (equal-axes bias, no drift removal)
     // it was −0.11 ± 0.50 m: the 0.27 m difference is within what the
     // unpublished sensor height moves (6.4 cm of distance per cm), so these
     // recordings cannot choose between the two; the simulator can
@@ -252,7 +254,7 @@ fn distance_walked_against_ten_metres() {
     assert!(available >= 65, "{available} of {} distances", trials.len());
     let both = agreement(&trials, None);
     assert!(
-        both.mean_error_m.abs() < 0.45,
+        both.mean_error_m.abs() < 0.40,
         "mean error {} m",
         both.mean_error_m
     );

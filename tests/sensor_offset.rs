@@ -118,9 +118,11 @@ fn with_realistic_errors_an_offset_does_not_give_the_treadmill_underestimate() {
 #[test]
 fn an_ankle_rolling_through_stance_gives_an_underestimate_that_shrinks_with_speed() {
     // Error-free, symmetric, 2 cm of forward ankle travel per stance.
-    // Measured −17.6 / −8.8 / −7.8 % at 0.4 / 1.2 / 1.6 m/s on both legs
-    // (1 cm: −8.8 / −4.4 / −3.9 %), incline unchanged (within 0.03 points).
-    for (speed, measured) in [(0.4, -17.6), (1.2, -8.8), (1.6, -7.8)] {
+    // Measured −17.1 / −8.2 / −7.1 % at 0.4 / 1.2 / 1.6 m/s on both legs
+    // with the boundary conditions centred on the instants (at the instant
+    // alone −17.6 / −8.8 / −7.8 %; 1 cm: −8.8 / −4.4 / −3.9 %), incline
+    // unchanged (within 0.03 points).
+    for (speed, measured) in [(0.4, -17.1), (1.2, -8.2), (1.6, -7.1)] {
         let evaluation = analyze(SimulationConfig {
             standing_s: 0.0,
             stance_roll_m: 0.02,

@@ -1,9 +1,10 @@
 //! The pendulum boundary conditions averaged over foot flat
-//! (`AnalysisOptions::stance_reference`, `src/stride.rs`) against the
+//! (`AnalysisOptions::pendulum_reference`, `src/stride.rs`) against the
 //! simulator's truth: trial speed and incline of error-free and realistic
-//! walks at 0.5, 1.0 and 1.5 m/s, lateral and anterior mounts, with the
-//! instant (default) and over foot flat. docs/accuracy.md §7 has the full
-//! benchmark and the real recordings.
+//! walks at 0.5, 1.0 and 1.5 m/s, lateral and anterior mounts, at the
+//! instant (the thesis), after the opening / before the closing instant,
+//! and centred on each instant (the default). docs/accuracy.md §7 has the
+//! full benchmark and the real recordings.
 
 use shankgait::pipeline::{analyze_recordings, AnalysisOptions};
 use shankgait::simulator::{simulate, GaitPattern, MountingPreset, SensorErrors, SimulationConfig};
@@ -12,7 +13,7 @@ use shankgait::Leg;
 
 #[test]
 fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
-    let mut worst = [[0.0f64; 2]; 2]; // [instant, foot flat] × [speed %, incline points]
+    let mut worst = [[0.0f64; 2]; 3]; // [instant, after-before, centred] × [speed %, incline points]
     for (i, &speed) in [0.5, 1.0, 1.5].iter().enumerate() {
         for realistic in [false, true] {
             let mount = if i % 2 == 0 {
@@ -39,11 +40,7 @@ fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
                 ..SimulationConfig::ideal(speed)
             };
             let sim = simulate(&config).unwrap();
-            for (k, pendulum_reference) in
-                [PendulumReference::Instant, PendulumReference::AfterBefore]
-                    .into_iter()
-                    .enumerate()
-            {
+            for (k, pendulum_reference) in PendulumReference::ALL.into_iter().enumerate() {
                 let options = AnalysisOptions {
                     pendulum_reference,
                     ..AnalysisOptions::default()
@@ -70,16 +67,23 @@ fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
         }
     }
     println!(
-        "worst [speed %, incline points]: instant {:?}, foot flat {:?}",
-        worst[0], worst[1]
+        "worst [speed %, incline points]: instant {:?}, after-before {:?}, centred {:?}",
+        worst[0], worst[1], worst[2]
     );
-    // Measured: worst speed 1.63 % (instant) and 1.59 % (foot flat), worst
-    // incline 0.56 and 0.69 grade points. Over foot flat is no better on
-    // the simulator: its ankle is exactly still, and with the 10 ms offset
-    // between θ = 0 and the detected instant, integrating over the span
-    // adds g·θ₀ per second (error-free inclines −0.16…−0.23 → −0.19…−0.34).
+    // Measured: worst speed 1.63 % (instant), 1.59 % (after-before) and
+    // 1.61 % (centred), worst incline 0.56, 0.69 and 0.56 grade points.
+    // After-before is no better on the simulator: its ankle is exactly
+    // still, and with the 10 ms offset between θ = 0 and the detected
+    // instant, integrating over the span adds g·θ₀ per second (error-free
+    // inclines −0.16…−0.23 → −0.19…−0.34). Centred on the instant the
+    // offset's effect cancels to first order: the inclines read as at the
+    // instant (−0.16…−0.22 error-free).
     for w in worst {
         assert!(w[0] < 2.0 && w[1] < 1.0, "{w:?}");
     }
     assert!(worst[1][0] < worst[0][0] + 0.2, "speed {worst:?}");
+    assert!(
+        worst[2][0] < worst[0][0] + 0.05 && worst[2][1] < worst[0][1] + 0.05,
+        "centred {worst:?}"
+    );
 }

@@ -718,7 +718,7 @@ fn real_treadmill_recordings_streamed_match_batch() {
     let (median, worst) = median_and_worst(final_latencies_s);
     let (early_median, early_worst) = median_and_worst(early_latencies_s);
     // Measured: 2723 strides, none decided otherwise; final strides
-    // 13.98 s median; provisional 0.54 s median, 2573 of 2628 equal to batch.
+    // 13.98 s median; provisional 0.54 s median, 2572 of 2628 equal to batch.
     assert_eq!(
         decided_otherwise, 0,
         "{decided_otherwise} of {strides} decisions differ"

@@ -49,7 +49,6 @@ enum Command {
 enum PendulumReferenceArg {
     Instant,
     AfterBefore,
-    FootFlat,
     Centred,
 }
 
@@ -58,7 +57,6 @@ impl From<PendulumReferenceArg> for PendulumReference {
         match arg {
             PendulumReferenceArg::Instant => PendulumReference::Instant,
             PendulumReferenceArg::AfterBefore => PendulumReference::AfterBefore,
-            PendulumReferenceArg::FootFlat => PendulumReference::FootFlat,
             PendulumReferenceArg::Centred => PendulumReference::Centred,
         }
     }
@@ -104,10 +102,11 @@ struct Choices {
     /// distance is not given; falls back to the distance with a notice.
     #[arg(long)]
     ankle_from_data: bool,
-    /// Where the pendulum boundary conditions are taken: at each
-    /// shank-vertical instant, or averaged over the foot flat next to it
-    /// (at most 0.1 s).
-    #[arg(long, value_enum, default_value_t = PendulumReferenceArg::Instant)]
+    /// Where the pendulum boundary conditions are taken: averaged over the
+    /// foot flat centred on each shank-vertical instant (at most 0.1 s,
+    /// the default), after the opening and before the closing instant, or
+    /// at the instant alone (the thesis).
+    #[arg(long, value_enum, default_value_t = PendulumReferenceArg::Centred)]
     pendulum_reference: PendulumReferenceArg,
     /// Sensor-error model.
     #[arg(long, default_value_t = ErrorModel::default())]
