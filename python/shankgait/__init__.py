@@ -255,7 +255,19 @@ def _frame_leg(
     acc, au = channel("acc", _ACC_SUFFIX, acc_unit)
     gyr, gu = channel("gyr", _GYR_SUFFIX, gyr_unit)
     time = df[time_column].to_numpy(dtype="<f8")
+    # A row whose six channels of this sensor are all empty is a sample it
+    # did not deliver (a two-leg file's dropped sample, as the file reader
+    # reads an all-empty leg): left out, as the reader leaves it out.
+    time, acc, gyr = _delivered(time, acc, gyr)
     return time, acc, gyr, tu, au, gu
+
+
+def _delivered(time: np.ndarray, acc: np.ndarray, gyr: np.ndarray):
+    """The samples without those whose six channels are all NaN."""
+    present = ~(np.isnan(acc).all(axis=1) & np.isnan(gyr).all(axis=1))
+    if present.all():
+        return time, acc, gyr
+    return time[present], acc[present], gyr[present]
 
 
 def _array_leg(value: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -279,7 +291,7 @@ def _array_leg(value: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
             "time must have shape (n,) and acc, gyr shape (n, 3); "
             f"got {time.shape}, {acc.shape}, {gyr.shape}"
         )
-    return time, acc, gyr
+    return _delivered(time, acc, gyr)
 
 
 def analyze(
@@ -314,9 +326,14 @@ def analyze(
       (``acc_x_mps2``, ``acc_x_g``, ``gyr_x_dps``, ``gyr_x_rps``) or by
       ``acc_unit=`` / ``gyr_unit=``;
     * numpy arrays ``(time, acc, gyr)`` (or a mapping with those keys),
-      shapes (n,), (n, 3), (n, 3), with all three units stated.
+      shapes (n,), (n, 3), (n, 3), with all three units stated
+      (``time_unit`` s, ms or us; ``acc_unit`` mps2 or g; ``gyr_unit`` dps
+      or rps).
 
-    Sensor axes are the sensor's own (any mounting; alignment is the
+    A row where all six channels of a sensor are NaN is a sample that
+    sensor did not deliver (as an all-empty leg in a two-leg file) and is
+    left out; any other NaN makes the core reject the leg. Sensor axes are
+    the sensor's own (any mounting; alignment is the
     core's job). Times need not be evenly spaced.
 
     Options (conventions §3; the CLI's defaults):
