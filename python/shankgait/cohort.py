@@ -202,7 +202,7 @@ def analyze_files(
     if client is None:
         own_cluster = LocalCluster(
             n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",
         )
         client = Client(own_cluster)
     try:
@@ -227,8 +227,11 @@ def analyze_files(
     )
 
 
-#: The returned summary: :data:`SUMMARY_COLUMNS` and ``error``.
-RESULT_COLUMNS = SUMMARY_COLUMNS + (("error", "string"),)
+#: The returned summary: :data:`SUMMARY_COLUMNS` and ``error``; its counts
+#: are nullable (``Int64``), NA on the row of a file that failed.
+RESULT_COLUMNS = tuple(
+    (name, "Int64" if dtype == "int64" else dtype) for name, dtype in SUMMARY_COLUMNS
+) + (("error", "string"),)
 
 
 def _summary_rows(tables: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
