@@ -512,76 +512,106 @@ fn is_one_leg_file(path: &Path, options: &AnalysisOptions) -> Result<bool, Strin
 
 /// One folder, one table: every file analysed with the same choices; a
 /// file that fails gets its error in the last column and the batch goes on.
+/// Files are analysed in parallel, one per core (each in bounded memory,
+/// as `analyze` reads it), and their rows printed in the files' order.
 fn batch(args: &BatchArgs) -> Result<Output, String> {
     let options = args.choices.options()?;
+    let files = recordings_in(&args.folder)?;
     let mut report = String::from(
         "file,leg,valid_strides,rejected_strides,speed_mps,speed_sd_mps,stride_length_m,cadence_steps_per_min,incline_pct,stance_pct,swing_pct,ssr,distance_m,slr,error\n",
     );
-    let csv_field = |text: &str| format!("\"{}\"", text.replace('"', "\"\""));
-    let num = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
-    for path in recordings_in(&args.folder)? {
-        let name = path.display().to_string();
-        let outcome = is_one_leg_file(&path, &options).and_then(|one_leg| {
-            let leg = if one_leg {
-                match leg_from_name(&path) {
-                    Some(leg) => Some(leg),
-                    None => {
-                        return Err(format!(
-                            "{name}: a one-leg file whose name says neither left nor right"
-                        ))
-                    }
-                }
-            } else {
-                None
-            };
-            let path = Some(path.clone());
-            let sources = sources(&[(leg, &path)])?;
-            pipeline::analyze_sources(sources, &options, &mut |_| {}).map_err(|e| e.to_string())
-        });
-        match outcome {
-            Ok(analysis) => {
-                let result = &analysis.result;
-                for (leg, r) in result.legs.iter() {
-                    let s = &r.summary;
-                    report += &format!(
-                        "{},{leg},{},{},{},{},{},{},{},{},{},{},{},{},\n",
-                        csv_field(&name),
-                        s.stride_count,
-                        r.strides.len() - s.stride_count,
-                        num(s.speed_mps),
-                        num(s.speed_sd_mps),
-                        num(s.stride_length_m),
-                        num(s.cadence_steps_per_min),
-                        num(s.incline_pct),
-                        num(s.stance_pct),
-                        num(s.swing_pct),
-                        num(s.ssr),
-                        num(r.walk.distance_m),
-                        num(result.symmetry.slr),
-                    );
-                }
-                for failure in &result.failed_legs {
-                    report += &format!(
-                        "{},{},,,,,,,,,,,,,{}\n",
-                        csv_field(&name),
-                        failure.leg,
-                        csv_field(&failure.message)
-                    );
-                }
-            }
-            Err(message) => {
-                report += &format!(
-                    "{},,,,,,,,,,,,,,{}\n",
-                    csv_field(&name),
-                    csv_field(&message)
-                )
-            }
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(files.len());
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let rows: Vec<std::sync::Mutex<Option<String>>> =
+        files.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(path) = files.get(i) else { break };
+                let text = batch_rows(path, &options);
+                *rows[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(text);
+            });
         }
+    });
+    for row in rows {
+        report += &row
+            .into_inner()
+            .unwrap_or_else(|e| e.into_inner())
+            .unwrap_or_default();
     }
     Ok(Output {
         report,
         warnings: Vec::new(),
     })
+}
+
+/// The batch table's rows of one file: one per leg analysed and per leg
+/// not analysed, or one with the file's error.
+fn batch_rows(path: &Path, options: &AnalysisOptions) -> String {
+    let csv_field = |text: &str| format!("\"{}\"", text.replace('"', "\"\""));
+    let num = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
+    let name = path.display().to_string();
+    let outcome = is_one_leg_file(path, options).and_then(|one_leg| {
+        let leg = if one_leg {
+            match leg_from_name(path) {
+                Some(leg) => Some(leg),
+                None => {
+                    return Err(format!(
+                        "{name}: a one-leg file whose name says neither left nor right"
+                    ))
+                }
+            }
+        } else {
+            None
+        };
+        let path = Some(path.to_path_buf());
+        let sources = sources(&[(leg, &path)])?;
+        pipeline::analyze_sources(sources, options, &mut |_| {}).map_err(|e| e.to_string())
+    });
+    let mut report = String::new();
+    match outcome {
+        Ok(analysis) => {
+            let result = &analysis.result;
+            for (leg, r) in result.legs.iter() {
+                let s = &r.summary;
+                report += &format!(
+                    "{},{leg},{},{},{},{},{},{},{},{},{},{},{},{},\n",
+                    csv_field(&name),
+                    s.stride_count,
+                    r.strides.len() - s.stride_count,
+                    num(s.speed_mps),
+                    num(s.speed_sd_mps),
+                    num(s.stride_length_m),
+                    num(s.cadence_steps_per_min),
+                    num(s.incline_pct),
+                    num(s.stance_pct),
+                    num(s.swing_pct),
+                    num(s.ssr),
+                    num(r.walk.distance_m),
+                    num(result.symmetry.slr),
+                );
+            }
+            for failure in &result.failed_legs {
+                report += &format!(
+                    "{},{},,,,,,,,,,,,,{}\n",
+                    csv_field(&name),
+                    failure.leg,
+                    csv_field(&failure.message)
+                );
+            }
+        }
+        Err(message) => {
+            report += &format!(
+                "{},,,,,,,,,,,,,,{}\n",
+                csv_field(&name),
+                csv_field(&message)
+            )
+        }
+    }
+    report
 }
 
 fn simulate(args: &SimulateArgs) -> Result<String, String> {
