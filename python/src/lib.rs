@@ -65,6 +65,8 @@ create_exception!(
 /// message (`str(e)` is what the CLI prints after `shankgait: `).
 fn to_py_err(py: Python<'_>, error: Error) -> PyErr {
     let text = error.to_string();
+    // `into_pyobject` of a String or usize cannot fail (its error type is
+    // Infallible): the unwraps never panic.
     let (err, attrs): (PyErr, Vec<(&str, PyObject)>) = match error {
         Error::Parse {
             file,
@@ -76,27 +78,42 @@ fn to_py_err(py: Python<'_>, error: Error) -> PyErr {
             vec![
                 ("file", file.into_pyobject(py).unwrap().into_any().unbind()),
                 ("line", line.into_pyobject(py).unwrap().into_any().unbind()),
-                ("column", column.into_pyobject(py).unwrap().into_any().unbind()),
-                ("reason", message.into_pyobject(py).unwrap().into_any().unbind()),
+                (
+                    "column",
+                    column.into_pyobject(py).unwrap().into_any().unbind(),
+                ),
+                (
+                    "reason",
+                    message.into_pyobject(py).unwrap().into_any().unbind(),
+                ),
             ],
         ),
         Error::Input { file, message } => (
             InputError::new_err(text),
             vec![
                 ("file", file.into_pyobject(py).unwrap().into_any().unbind()),
-                ("reason", message.into_pyobject(py).unwrap().into_any().unbind()),
+                (
+                    "reason",
+                    message.into_pyobject(py).unwrap().into_any().unbind(),
+                ),
             ],
         ),
         Error::Analysis { leg, message } => (
             AnalysisError::new_err(text),
             vec![
                 ("leg", leg.into_pyobject(py).unwrap().into_any().unbind()),
-                ("reason", message.into_pyobject(py).unwrap().into_any().unbind()),
+                (
+                    "reason",
+                    message.into_pyobject(py).unwrap().into_any().unbind(),
+                ),
             ],
         ),
         Error::Option(message) => (
             OptionError::new_err(text),
-            vec![("reason", message.into_pyobject(py).unwrap().into_any().unbind())],
+            vec![(
+                "reason",
+                message.into_pyobject(py).unwrap().into_any().unbind(),
+            )],
         ),
     };
     for (name, value) in attrs {
@@ -212,10 +229,14 @@ fn analyze_files(
         mounting_right,
     )
     .map_err(|e| to_py_err(py, e))?;
-    let files: Vec<(Option<Leg>, String)> = [(None, file), (Some(Leg::Left), left), (Some(Leg::Right), right)]
-        .into_iter()
-        .filter_map(|(leg, path)| path.map(|path| (leg, path)))
-        .collect();
+    let files: Vec<(Option<Leg>, String)> = [
+        (None, file),
+        (Some(Leg::Left), left),
+        (Some(Leg::Right), right),
+    ]
+    .into_iter()
+    .filter_map(|(leg, path)| path.map(|path| (leg, path)))
+    .collect();
     py.allow_threads(move || {
         let mut sources = Vec::new();
         for (leg, name) in files {
@@ -258,6 +279,16 @@ fn unit<U: serde::de::DeserializeOwned>(name: &str, what: &str, names: &str) -> 
     })
 }
 
+/// One leg's samples from Python: leg, source name, and the float64 bytes
+/// of time, acc and gyr.
+type ArrayLeg<'py> = (
+    String,
+    String,
+    Bound<'py, PyBytes>,
+    Bound<'py, PyBytes>,
+    Bound<'py, PyBytes>,
+);
+
 /// Samples in memory (numpy arrays as float64 bytes: time `n`, acc and gyr
 /// `n × 3` row-major, in the stated units) analysed with
 /// `pipeline::analyze_recordings`, the core's entry for recordings already
@@ -274,7 +305,7 @@ fn unit<U: serde::de::DeserializeOwned>(name: &str, what: &str, names: &str) -> 
 #[allow(clippy::too_many_arguments)]
 fn analyze_arrays(
     py: Python<'_>,
-    legs: Vec<(String, String, Bound<'_, PyBytes>, Bound<'_, PyBytes>, Bound<'_, PyBytes>)>,
+    legs: Vec<ArrayLeg<'_>>,
     time_unit: &str,
     acc_unit: &str,
     gyr_unit: &str,
@@ -412,14 +443,13 @@ fn simulate_free_living(
     py.allow_threads(move || -> Result<String, Error> {
         let has_config = config_json.is_some();
         let mut config = match &config_json {
-            Some(json) => serde_json::from_str(json)
-                .map_err(|e| Error::Option(format!("config: {e}")))?,
+            Some(json) => {
+                serde_json::from_str(json).map_err(|e| Error::Option(format!("config: {e}")))?
+            }
             None => FreeLivingConfig::hours(24.0),
         };
         match (hours, days) {
-            (Some(_), Some(_)) => {
-                return Err(Error::Option("give hours or days, not both".into()))
-            }
+            (Some(_), Some(_)) => return Err(Error::Option("give hours or days, not both".into())),
             (Some(hours), None) => config.duration_s = hours * 3600.0,
             (None, Some(days)) => config.duration_s = days * 86_400.0,
             _ if has_config => {}
@@ -552,7 +582,10 @@ fn pretty<T: serde::Serialize + ?Sized>(value: &T) -> Result<String, Error> {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("DEFAULT_SENSOR_TO_ANKLE_M", pipeline::DEFAULT_SENSOR_TO_ANKLE_M)?;
+    m.add(
+        "DEFAULT_SENSOR_TO_ANKLE_M",
+        pipeline::DEFAULT_SENSOR_TO_ANKLE_M,
+    )?;
     m.add("ShankgaitError", py.get_type::<ShankgaitError>())?;
     m.add("ParseError", py.get_type::<ParseError>())?;
     m.add("InputError", py.get_type::<InputError>())?;
