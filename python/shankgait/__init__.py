@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 import pandas as pd
@@ -359,7 +359,7 @@ def analyze(
     """
     given = [(None, file), ("left", left), ("right", right)]
     given = [(leg, value) for leg, value in given if value is not None]
-    common = dict(
+    common: Dict[str, Any] = dict(
         sensor_to_ankle_m=float(sensor_to_ankle_m),
         sensor_to_ankle_left_m=sensor_to_ankle_left_m,
         sensor_to_ankle_right_m=sensor_to_ankle_right_m,
@@ -371,7 +371,7 @@ def analyze(
     )
     if all(_is_path(value) for _, value in given):
         mapping_json, mapping_name = _mapping(mapping)
-        paths = {("file" if leg is None else leg): os.fspath(v) for leg, v in given}
+        paths = {("file" if leg is None else leg): os.fspath(v) for leg, v in given}  # type: ignore[arg-type]
         return Result(
             _core.analyze_files(
                 paths.get("file"), paths.get("left"), paths.get("right"),

@@ -29,7 +29,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import pandas as pd
 
-from . import ShankgaitError, _core, _frames, _mapping, analyze
+from . import _core, _frames, _mapping, analyze
 
 PathLike = Union[str, "os.PathLike[str]"]
 Item = Union[PathLike, Mapping[str, PathLike]]
@@ -90,7 +90,8 @@ def analyze_one(item: Item, options: Mapping[str, Any]) -> Dict[str, pd.DataFram
     label = _label(item)
     try:
         if isinstance(item, Mapping):
-            result = analyze(**{leg: os.fspath(p) for leg, p in item.items()}, **options)
+            legs: Dict[str, Any] = {leg: os.fspath(p) for leg, p in item.items()}
+            result = analyze(**legs, **options)
         else:
             path = os.fspath(item)
             mapping_json, mapping_name = _mapping(options.get("mapping"))
@@ -100,7 +101,8 @@ def analyze_one(item: Item, options: Mapping[str, Any]) -> Dict[str, pd.DataFram
                     raise _core.InputError(
                         f"{path}: a one-leg file whose name says neither left nor right"
                     )
-                result = analyze(**{leg: path}, **options)
+                one: Dict[str, Any] = {leg: path}
+                result = analyze(**one, **options)
             else:
                 result = analyze(path, **options)
     except Exception as error:  # noqa: BLE001 - every failure is a row

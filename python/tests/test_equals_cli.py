@@ -14,7 +14,7 @@ import pytest
 
 import shankgait
 
-from conftest import MARPINO_MAPPING, TENMETER_MAPPING, cli_json, run_cli
+from conftest import MARPINO_MAPPING, TENMETER_MAPPING, run_cli
 
 
 def same_as_cli(cli: Path, result: shankgait.Result, *cli_args: str) -> None:

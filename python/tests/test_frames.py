@@ -118,7 +118,9 @@ def test_arrays_in_other_units(walk):
     df = pd.read_csv(walk)
     want = shankgait.analyze(walk, sensor_to_ankle_m=0.25).summary
     for leg in ("left", "right"):
-        cols = lambda kind, unit: [f"{leg}_{kind}_{a}_{unit}" for a in "xyz"]
+        def cols(kind, unit, leg=leg):
+            return [f"{leg}_{kind}_{a}_{unit}" for a in "xyz"]
+
         arrays = {
             "time": df["time_s"].to_numpy() * 1000.0,
             "acc": df[cols("acc", "mps2")].to_numpy() / 9.81,
