@@ -332,7 +332,10 @@ def analyze(
 
     A row where all six channels of a sensor are NaN is a sample that
     sensor did not deliver (as an all-empty leg in a two-leg file) and is
-    left out; any other NaN makes the core reject the leg. Sensor axes are
+    left out; any other NaN makes the core reject the leg. A canonical CSV
+    read with pandas gives exactly the file's result (pandas < 3 needs
+    ``read_csv(..., float_precision="round_trip")`` for that: its default
+    parser can be one unit in the last place off). Sensor axes are
     the sensor's own (any mounting; alignment is the
     core's job). Times need not be evenly spaced.
 

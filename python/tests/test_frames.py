@@ -31,6 +31,16 @@ SUMMARY = [
 ]
 
 
+def read_csv_exact(path) -> pd.DataFrame:
+    """The CSV as the core reads it: every decimal to its nearest double.
+    pandas < 3 parses with its fast C parser by default, which can be a
+    unit in the last place off; 3.0 parses round-trip exact by default (and
+    deprecates the argument)."""
+    if int(pd.__version__.split(".")[0]) < 3:
+        return pd.read_csv(path, float_precision="round_trip")
+    return pd.read_csv(path)
+
+
 def dtypes(df: pd.DataFrame):
     return [(c, "string" if isinstance(t, pd.StringDtype) else str(t)) for c, t in df.dtypes.items()]
 
@@ -104,10 +114,10 @@ def test_frames_of_one_leg_and_empty(walk):
 
 def test_dataframe_input_equals_the_file(walk):
     # The CLI's CSV read by pandas gives the file's analysis exactly:
-    # pandas parses these shortest-repr decimals to the same doubles, and a
+    # read round-trip exact, the decimals are the file's doubles, and a
     # row with one leg's six channels empty is that leg's dropped sample.
     from_file = shankgait.analyze(walk).to_dict()
-    from_frame = shankgait.analyze(pd.read_csv(walk)).to_dict()
+    from_frame = shankgait.analyze(read_csv_exact(walk)).to_dict()
     for leg in ("left", "right"):
         assert from_frame["legs"][leg].pop("source") == f"DataFrame ({leg} leg)"
         from_file["legs"][leg].pop("source")
@@ -135,7 +145,7 @@ def test_arrays_in_other_units(walk):
 
 
 def test_dataframe_units_from_suffix_or_stated(walk):
-    df = pd.read_csv(walk)
+    df = read_csv_exact(walk)
     left = df[["time_s"] + [c for c in df.columns if c.startswith("left_")]]
     left.columns = ["t"] + [c[len("left_"):].rsplit("_", 1)[0] for c in left.columns[1:]]
     with pytest.raises(shankgait.OptionError, match="state the unit"):
