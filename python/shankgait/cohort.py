@@ -105,7 +105,13 @@ def analyze_one(item: Item, options: Mapping[str, Any]) -> Dict[str, pd.DataFram
                 result = analyze(**one, **options)
             else:
                 result = analyze(path, **options)
-    except Exception as error:  # noqa: BLE001 - every failure is a row
+    except BaseException as error:  # noqa: BLE001 - every failure is a row
+        # BaseException, not Exception: a panic in the core would arrive as
+        # pyo3's PanicException, which derives from BaseException. The core
+        # promises not to panic on input; if it ever does, that file is a
+        # row of errors and the cohort goes on.
+        if isinstance(error, (KeyboardInterrupt, SystemExit)):
+            raise
         return {
             "strides": _frames.frame([], STRIDES_COLUMNS),
             "summary": _frames.frame([], SUMMARY_COLUMNS),

@@ -148,3 +148,17 @@ def test_own_local_cluster_and_a_list(folder, tmp_path):
     assert set(summary["sensor_to_ankle_m"].dropna()) == {0.3}
     assert summary["error"].notna().sum() == 1
     assert len(cohort.read_table(tmp_path / "out", "errors")) == 1
+
+
+def test_analyze_one_turns_every_failure_into_a_row(folder, tmp_path):
+    missing = tmp_path / "missing.csv"
+    tables = cohort.analyze_one(missing, {})
+    assert len(tables["strides"]) == 0 and len(tables["summary"]) == 0
+    row = tables["errors"].iloc[0]
+    assert row["kind"] == "InputError" and row["message"].startswith(f"{missing}: ")
+    nameless = tmp_path / "solo.csv"
+    shutil.copy(folder / "solo_left.csv", nameless)
+    row = cohort.analyze_one(nameless, {})["errors"].iloc[0]
+    assert row["message"] == f"{nameless}: a one-leg file whose name says neither left nor right"
+    row = cohort.analyze_one(folder / "walk00.csv", {"model": "nope"})["errors"].iloc[0]
+    assert row["kind"] == "OptionError"
