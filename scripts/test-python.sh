@@ -8,7 +8,8 @@
 #
 # CARGO_TARGET_DIR (default target/) holds the builds, the venv
 # (python-venv/) and the wheel (wheels/); PYTHON picks the interpreter
-# (default python3, CPython >= 3.9).
+# (default python3, CPython >= 3.9); SHANKGAIT_KEEP_VENV=1 reuses the venv
+# of the last run when the requirements have not changed.
 set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -20,10 +21,18 @@ wheels=$target/wheels
 
 step() { printf '== %s (%ss)\n' "$1" "$SECONDS"; }
 
-step "fresh venv in $venv"
-rm -rf "$venv"
-"${PYTHON:-python3}" -m venv "$venv"
-"$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$repo/python/requirements-test.txt"
+# A fresh venv each run, unless SHANKGAIT_KEEP_VENV=1 and the one there was
+# made from the same requirements (saves the minute pip takes).
+requirements=$repo/python/requirements-test.txt
+if [ "${SHANKGAIT_KEEP_VENV:-0}" = 1 ] && cmp -s "$requirements" "$venv/requirements-test.txt"; then
+    step "the venv in $venv, kept"
+else
+    step "fresh venv in $venv"
+    rm -rf "$venv"
+    "${PYTHON:-python3}" -m venv "$venv"
+    "$venv/bin/python" -m pip install -q --disable-pip-version-check -r "$requirements"
+    cp "$requirements" "$venv/requirements-test.txt"
+fi
 
 step "the CLI the tests compare with"
 cargo build --release --bin shankgait --manifest-path "$repo/Cargo.toml"
@@ -32,7 +41,7 @@ step "the wheel"
 rm -rf "$wheels"
 (cd "$repo/python" && "$venv/bin/maturin" build --release --quiet \
     --interpreter "$venv/bin/python" --out "$wheels")
-"$venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps "$wheels"/shankgait-*.whl
+"$venv/bin/python" -m pip install -q --disable-pip-version-check --no-deps --force-reinstall "$wheels"/shankgait-*.whl
 
 step "pytest"
 # From outside the source tree (and -P), so the tests import the installed
