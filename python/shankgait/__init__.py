@@ -408,14 +408,12 @@ def analyze(
             t, a, g = _array_leg(value)
             legs.append((leg, f"arrays ({leg} leg)", t, a, g))
             units = _same_units(units, (time_unit, acc_unit, gyr_unit))
-    if not legs:
-        # The core words the missing input as the CLI does.
-        return Result(_core.analyze_files(None, None, None, **common))
+    # No input at all took the path branch (the core words it as the CLI).
     tu, au, gu = units  # type: ignore[misc]
     return Result(
         _core.analyze_arrays(
-            [(leg, name, t.tobytes(), np.ascontiguousarray(a).tobytes(),
-              np.ascontiguousarray(g).tobytes()) for leg, name, t, a, g in legs],
+            # tobytes() is row-major whatever the memory order.
+            [(leg, name, t.tobytes(), a.tobytes(), g.tobytes()) for leg, name, t, a, g in legs],
             time_unit=tu, acc_unit=au, gyr_unit=gu, **common,
         )
     )
