@@ -162,3 +162,25 @@ def test_analyze_one_turns_every_failure_into_a_row(folder, tmp_path):
     assert row["message"] == f"{nameless}: a one-leg file whose name says neither left nor right"
     row = cohort.analyze_one(folder / "walk00.csv", {"model": "nope"})["errors"].iloc[0]
     assert row["kind"] == "OptionError"
+
+
+def test_a_leg_not_analysed_is_an_error_row_with_its_leg(walk, tmp_path, cli):
+    df = pd.read_csv(walk, dtype=str, keep_default_na=False)
+    still = df["right_acc_x_mps2"] != ""
+    for axis, value in zip("xyz", ("9.81", "0", "0")):
+        df.loc[still, f"right_acc_{axis}_mps2"] = value
+        df.loc[still, f"right_gyr_{axis}_dps"] = "0"
+    folder = tmp_path / "one"
+    folder.mkdir()
+    path = folder / "still_leg.csv"
+    df.to_csv(path, index=False)
+    tables = cohort.analyze_one(path, {})
+    assert list(tables["summary"]["leg"]) == ["left"]
+    errors = tables["errors"]
+    assert list(errors["leg"]) == ["right"] and list(errors["kind"]) == ["LegNotAnalysed"]
+    assert errors["message"].iloc[0] == shankgait.analyze(path).failed_legs[0]["message"]
+    rows = cohort._summary_rows(tables)
+    printed = list(csv.DictReader(io.StringIO(run_cli(cli, "batch", folder).stdout)))
+    assert [(r["leg"], r["error"]) for r in printed] == [
+        (leg, "" if pd.isna(e) else e) for leg, e in zip(rows["leg"], rows["error"])
+    ]
