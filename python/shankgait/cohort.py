@@ -182,7 +182,8 @@ def analyze_files(
 
     ``client`` is a ``dask.distributed.Client``; without one a
     ``LocalCluster`` with one single-threaded worker process per CPU is
-    started for the run and closed after it. ``output`` is the folder of
+    started for the run and closed after it (its processes import the main
+    module: in a script, call this under ``if __name__ == "__main__":``). ``output`` is the folder of
     the Parquet dataset (``strides``, ``summary``, ``errors``; created, and
     emptied of a previous run's parts); each file's parts are written as
     soon as its analysis returns, so memory holds one file's tables at a
