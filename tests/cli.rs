@@ -632,6 +632,22 @@ fn batch_analyses_a_folder_and_keeps_going_past_a_bad_file() {
     );
 }
 
+/// Without `--features parquet`, `batch --parquet` says how to get it
+/// (the Parquet output itself is compared with the Python package's in
+/// python/tests/test_cohort.py).
+#[cfg(not(feature = "parquet"))]
+#[test]
+fn batch_parquet_needs_the_feature() {
+    let dir = Scratch::new("batch-parquet");
+    simulate(&dir, "walk.csv", &["--seed", "5"]);
+    let out = dir.0.join("out");
+    let message = failure(&["batch", p(&dir.0), "--parquet", p(&out)], 1);
+    assert!(
+        message.contains("built without Parquet support") && message.contains("--features parquet"),
+        "{message}"
+    );
+}
+
 #[test]
 fn simulate_free_living_streams_a_recording_and_its_truth() {
     let dir = Scratch::new("free-living");

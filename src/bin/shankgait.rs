@@ -133,6 +133,11 @@ struct BatchArgs {
     /// A folder of recordings (*.csv, *.csv.gz, *.cwa): two-leg files, or one-leg
     /// files whose names say "left" or "right".
     folder: PathBuf,
+    /// Also write the results to this folder as a Parquet dataset (strides,
+    /// summary, errors), as the Python package's shankgait.cohort does
+    /// (needs a build with --features parquet).
+    #[arg(long)]
+    parquet: Option<PathBuf>,
     #[command(flatten)]
     choices: Choices,
 }
@@ -490,25 +495,65 @@ fn leg_from_name(path: &Path) -> Option<Leg> {
 
 /// Whether the file at `path` holds one sensor only (under the options'
 /// mapping when given): its first rows tell (a device file always does).
-fn is_one_leg_file(path: &Path, options: &AnalysisOptions) -> Result<bool, String> {
+fn is_one_leg_file(path: &Path, options: &AnalysisOptions) -> Result<bool, shankgait::Error> {
     use std::io::Read;
     let name = path.display().to_string();
-    let mut file = std::fs::File::open(path).map_err(|e| format!("{name}: {e}"))?;
+    let unreadable = |e: std::io::Error| shankgait::Error::Input {
+        file: name.clone(),
+        message: e.to_string(),
+    };
+    let mut file = std::fs::File::open(path).map_err(unreadable)?;
     let mut reader = io::RecordingReader::new(&name, options.mapping.as_ref(), usize::MAX);
     let mut chunk = vec![0u8; 1 << 20];
     loop {
         if let Some(roles) = reader.roles() {
             return Ok(roles.contains(&io::SensorRole::Single));
         }
-        let read = file.read(&mut chunk).map_err(|e| format!("{name}: {e}"))?;
+        let read = file.read(&mut chunk).map_err(unreadable)?;
         if read == 0 {
-            reader.finish().map_err(|e| e.to_string())?;
+            reader.finish()?;
             let roles = reader.roles().unwrap_or_default();
             return Ok(roles.contains(&io::SensorRole::Single));
         }
-        reader.push(&chunk[..read]).map_err(|e| e.to_string())?;
+        reader.push(&chunk[..read])?;
     }
 }
+
+/// Why a batch's file has no result: the class the Python package raises
+/// for it (`shankgait.ParseError`, `InputError`, …) and the message.
+struct Failure {
+    // Only the Parquet errors table shows the class.
+    #[cfg_attr(not(feature = "parquet"), allow(dead_code))]
+    kind: &'static str,
+    message: String,
+}
+
+impl Failure {
+    fn of(error: &shankgait::Error) -> Failure {
+        let kind = match error {
+            shankgait::Error::Parse { .. } => "ParseError",
+            shankgait::Error::Input { .. } => "InputError",
+            shankgait::Error::Analysis { .. } => "AnalysisError",
+            shankgait::Error::Option(_) => "OptionError",
+        };
+        Failure {
+            kind,
+            message: error.to_string(),
+        }
+    }
+
+    /// A file that cannot be opened or read (the CLI's own messages).
+    fn input(message: String) -> Failure {
+        Failure {
+            kind: "InputError",
+            message,
+        }
+    }
+}
+
+#[cfg(feature = "parquet")]
+#[path = "shankgait/parquet.rs"]
+mod parquet_out;
 
 /// One folder, one table: every file analysed with the same choices; a
 /// file that fails gets its error in the last column and the batch goes on.
@@ -517,6 +562,10 @@ fn is_one_leg_file(path: &Path, options: &AnalysisOptions) -> Result<bool, Strin
 fn batch(args: &BatchArgs) -> Result<Output, String> {
     let options = args.choices.options()?;
     let files = recordings_in(&args.folder)?;
+    let parquet = args.parquet.as_deref();
+    if let Some(dir) = parquet {
+        prepare_parquet(dir)?;
+    }
     let mut report = String::from(
         "file,leg,valid_strides,rejected_strides,speed_mps,speed_sd_mps,stride_length_m,cadence_steps_per_min,incline_pct,stance_pct,swing_pct,ssr,distance_m,slr,error\n",
     );
@@ -524,23 +573,27 @@ fn batch(args: &BatchArgs) -> Result<Output, String> {
         .map_or(1, |n| n.get())
         .min(files.len());
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let rows: Vec<std::sync::Mutex<Option<String>>> =
+    let rows: Vec<std::sync::Mutex<Option<Result<String, String>>>> =
         files.iter().map(|_| std::sync::Mutex::new(None)).collect();
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 let Some(path) = files.get(i) else { break };
-                let text = batch_rows(path, &options);
+                let name = path.display().to_string();
+                let outcome = batch_file(path, &options);
+                let text = match parquet {
+                    Some(dir) => write_parquet(dir, i, &name, &outcome),
+                    None => Ok(()),
+                }
+                .map(|()| batch_rows(&name, &outcome));
                 *rows[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(text);
             });
         }
     });
     for row in rows {
-        report += &row
-            .into_inner()
-            .unwrap_or_else(|e| e.into_inner())
-            .unwrap_or_default();
+        let row = row.into_inner().unwrap_or_else(|e| e.into_inner());
+        report += &row.unwrap_or_else(|| Ok(String::new()))?;
     }
     Ok(Output {
         report,
@@ -548,38 +601,77 @@ fn batch(args: &BatchArgs) -> Result<Output, String> {
     })
 }
 
+#[cfg(feature = "parquet")]
+fn prepare_parquet(dir: &Path) -> Result<(), String> {
+    parquet_out::prepare(dir)
+}
+
+#[cfg(not(feature = "parquet"))]
+fn prepare_parquet(_dir: &Path) -> Result<(), String> {
+    Err(
+        "--parquet: this shankgait was built without Parquet support \
+         (cargo build --release --features parquet)"
+            .into(),
+    )
+}
+
+#[cfg(feature = "parquet")]
+fn write_parquet(
+    dir: &Path,
+    index: usize,
+    name: &str,
+    outcome: &Result<AnalysisResult, Failure>,
+) -> Result<(), String> {
+    parquet_out::write_parts(dir, index, name, outcome)
+}
+
+#[cfg(not(feature = "parquet"))]
+fn write_parquet(
+    _dir: &Path,
+    _index: usize,
+    _name: &str,
+    _outcome: &Result<AnalysisResult, Failure>,
+) -> Result<(), String> {
+    Ok(())
+}
+
+/// One file of a batch analysed: a two-leg file as such, a one-leg file
+/// as the leg its name says.
+fn batch_file(path: &Path, options: &AnalysisOptions) -> Result<AnalysisResult, Failure> {
+    let name = path.display().to_string();
+    let one_leg = is_one_leg_file(path, options).map_err(|e| Failure::of(&e))?;
+    let leg = if one_leg {
+        match leg_from_name(path) {
+            Some(leg) => Some(leg),
+            None => {
+                return Err(Failure::input(format!(
+                    "{name}: a one-leg file whose name says neither left nor right"
+                )))
+            }
+        }
+    } else {
+        None
+    };
+    let path = Some(path.to_path_buf());
+    let sources = sources(&[(leg, &path)]).map_err(Failure::input)?;
+    pipeline::analyze_sources(sources, options, &mut |_| {})
+        .map(|analysis| analysis.result)
+        .map_err(|e| Failure::of(&e))
+}
+
 /// The batch table's rows of one file: one per leg analysed and per leg
 /// not analysed, or one with the file's error.
-fn batch_rows(path: &Path, options: &AnalysisOptions) -> String {
+fn batch_rows(name: &str, outcome: &Result<AnalysisResult, Failure>) -> String {
     let csv_field = |text: &str| format!("\"{}\"", text.replace('"', "\"\""));
     let num = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
-    let name = path.display().to_string();
-    let outcome = is_one_leg_file(path, options).and_then(|one_leg| {
-        let leg = if one_leg {
-            match leg_from_name(path) {
-                Some(leg) => Some(leg),
-                None => {
-                    return Err(format!(
-                        "{name}: a one-leg file whose name says neither left nor right"
-                    ))
-                }
-            }
-        } else {
-            None
-        };
-        let path = Some(path.to_path_buf());
-        let sources = sources(&[(leg, &path)])?;
-        pipeline::analyze_sources(sources, options, &mut |_| {}).map_err(|e| e.to_string())
-    });
     let mut report = String::new();
     match outcome {
-        Ok(analysis) => {
-            let result = &analysis.result;
+        Ok(result) => {
             for (leg, r) in result.legs.iter() {
                 let s = &r.summary;
                 report += &format!(
                     "{},{leg},{},{},{},{},{},{},{},{},{},{},{},{},\n",
-                    csv_field(&name),
+                    csv_field(name),
                     s.stride_count,
                     r.strides.len() - s.stride_count,
                     num(s.speed_mps),
@@ -597,17 +689,17 @@ fn batch_rows(path: &Path, options: &AnalysisOptions) -> String {
             for failure in &result.failed_legs {
                 report += &format!(
                     "{},{},,,,,,,,,,,,,{}\n",
-                    csv_field(&name),
+                    csv_field(name),
                     failure.leg,
                     csv_field(&failure.message)
                 );
             }
         }
-        Err(message) => {
+        Err(failure) => {
             report += &format!(
                 "{},,,,,,,,,,,,,,{}\n",
-                csv_field(&name),
-                csv_field(&message)
+                csv_field(name),
+                csv_field(&failure.message)
             )
         }
     }
