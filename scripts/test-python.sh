@@ -34,8 +34,8 @@ else
     cp "$requirements" "$venv/requirements-test.txt"
 fi
 
-step "the CLI the tests compare with"
-cargo build --release --bin shankgait --manifest-path "$repo/Cargo.toml"
+step "the CLI the tests compare with (with --features parquet)"
+cargo build --release --bin shankgait --features parquet --manifest-path "$repo/Cargo.toml"
 
 step "the wheel"
 rm -rf "$wheels"

@@ -184,3 +184,24 @@ def test_a_leg_not_analysed_is_an_error_row_with_its_leg(walk, tmp_path, cli):
     assert [(r["leg"], r["error"]) for r in printed] == [
         (leg, "" if pd.isna(e) else e) for leg, e in zip(rows["leg"], rows["error"])
     ]
+
+
+def test_the_clis_parquet_equals_the_cohorts(run, folder, cli, tmp_path):
+    # `shankgait batch --parquet` (a CLI built with --features parquet, as
+    # scripts/test-python.sh builds it) writes the same dataset: the same
+    # tables, columns, types, parts and values.
+    _, output = run
+    theirs = tmp_path / "cli"
+    done = run_cli(cli, "batch", folder, "--parquet", theirs, check=False)
+    if "without Parquet support" in done.stderr:
+        pytest.skip("the CLI was built without --features parquet")
+    assert done.returncode == 0, done.stderr
+    for table in cohort.TABLES:
+        ours = sorted(p.name for p in (output / table).glob("*.parquet"))
+        assert sorted(p.name for p in (theirs / table).glob("*.parquet")) == ours
+        pd.testing.assert_frame_equal(cohort.read_table(theirs, table), cohort.read_table(output, table))
+    import pyarrow.parquet as pq
+
+    for table in cohort.TABLES:
+        part = sorted((theirs / table).glob("*.parquet"))[0]
+        assert pq.read_schema(part).remove_metadata() == cohort._arrow_schema(cohort._COLUMNS[table])
