@@ -479,21 +479,7 @@ fn simulate_free_living(
             (true, None) => return Err(Error::Option("absolute_time needs start".into())),
         };
         let sim = simulator::plan_free_living(&config)?;
-        let written = |e: std::io::Error| file_error(&out, e);
-        let path = std::path::Path::new(&out);
-        let mut writer = io::create_csv_file(path, io::LegColumns::Two, time).map_err(written)?;
-        let mut chunks = sim.chunks(60.0)?;
-        for chunk in chunks.by_ref() {
-            let chunk = chunk?;
-            writer
-                .write_two_legs(&chunk.left, &chunk.right)
-                .map_err(written)?;
-        }
-        writer
-            .finish()
-            .and_then(io::FileSink::close)
-            .map_err(written)?;
-        let truth = sim.truth_after(&chunks);
+        let truth = sim.write_csv(std::path::Path::new(&out), time)?;
         serde_json::to_string_pretty(&truth).map_err(|e| Error::Option(e.to_string()))
     })
     .map_err(|e| to_py_err(py, e))

@@ -581,7 +581,7 @@ fn batch(args: &BatchArgs) -> Result<Output, String> {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 let Some(path) = files.get(i) else { break };
                 let name = path.display().to_string();
-                let outcome = batch_file(path, &options);
+                let outcome = batch_file_guarded(path, &options);
                 let text = match parquet {
                     Some(dir) => write_parquet(dir, i, &name, &outcome),
                     None => Ok(()),
@@ -633,6 +633,25 @@ fn write_parquet(
     _outcome: &Result<AnalysisResult, Failure>,
 ) -> Result<(), String> {
     Ok(())
+}
+
+/// [`batch_file`], with a panic in the core turned into that file's error
+/// row (kind "PanicException", as the Python cohort names it): the core
+/// promises not to panic on any input, and if it ever does, one file must
+/// not end the folder's run.
+fn batch_file_guarded(path: &Path, options: &AnalysisOptions) -> Result<AnalysisResult, Failure> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| batch_file(path, options)))
+        .unwrap_or_else(|panic| {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic".into());
+            Err(Failure {
+                kind: "PanicException",
+                message: format!("{}: internal error: {what}", path.display()),
+            })
+        })
 }
 
 /// One file of a batch analysed: a two-leg file as such, a one-leg file
@@ -801,20 +820,7 @@ fn simulate_free_living(args: &SimulateArgs) -> Result<String, String> {
         (true, None) => return Err("--absolute-time needs --start".into()),
     };
     let sim = simulator::plan_free_living(&config).map_err(|e| e.to_string())?;
-    let written = |e: std::io::Error| format!("{}: {e}", args.out.display());
-    let mut writer = io::create_csv_file(&args.out, io::LegColumns::Two, time).map_err(written)?;
-    let mut chunks = sim.chunks(60.0).map_err(|e| e.to_string())?;
-    for chunk in chunks.by_ref() {
-        let chunk = chunk.map_err(|e| e.to_string())?;
-        writer
-            .write_two_legs(&chunk.left, &chunk.right)
-            .map_err(written)?;
-    }
-    writer
-        .finish()
-        .and_then(io::FileSink::close)
-        .map_err(written)?;
-    let truth = sim.truth_after(&chunks);
+    let truth = sim.write_csv(&args.out, time).map_err(|e| e.to_string())?;
     if let Some(path) = &args.truth {
         let failed = |e: String| format!("{}: {e}", path.display());
         let file = std::fs::File::create(path).map_err(|e| failed(e.to_string()))?;

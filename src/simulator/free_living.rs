@@ -556,6 +556,36 @@ impl FreeLivingSimulation {
         truth
     }
 
+    /// Writes the whole recording to `path` as a canonical two-leg CSV
+    /// (gzip when the name ends in `.gz`), a minute at a time so that a
+    /// week never sits in memory, and returns its truth with the dropped
+    /// samples counted. The command line's and the Python package's
+    /// `simulate --free-living`.
+    pub fn write_csv(
+        &self,
+        path: &std::path::Path,
+        time: crate::io::TimeColumn,
+    ) -> Result<FreeLivingTruth> {
+        let written = |e: std::io::Error| Error::Input {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        };
+        let mut writer =
+            crate::io::create_csv_file(path, crate::io::LegColumns::Two, time).map_err(written)?;
+        let mut chunks = self.chunks(60.0)?;
+        for chunk in chunks.by_ref() {
+            let chunk = chunk?;
+            writer
+                .write_two_legs(&chunk.left, &chunk.right)
+                .map_err(written)?;
+        }
+        writer
+            .finish()
+            .and_then(crate::io::FileSink::close)
+            .map_err(written)?;
+        Ok(self.truth_after(&chunks))
+    }
+
     /// The configuration it was planned from.
     pub fn config(&self) -> &FreeLivingConfig {
         &self.config
