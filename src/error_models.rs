@@ -37,9 +37,6 @@
 //! system over-determined and no closed form exists. The closed form is the
 //! test oracle; the two agree within 1e-9 in the tests.
 
-use std::fmt;
-use std::str::FromStr;
-
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{storage::Owned, Matrix2, Vector2, U2};
 use serde::{Deserialize, Serialize};
@@ -177,13 +174,13 @@ impl BiasHypothesis {
 /// Display and parsing by [`ErrorModel::name`] / [`BiasHypothesis::name`].
 macro_rules! named_choice {
     ($type:ty, $what:literal) => {
-        impl fmt::Display for $type {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        impl ::std::fmt::Display for $type {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
                 f.write_str(self.name())
             }
         }
 
-        impl FromStr for $type {
+        impl ::std::str::FromStr for $type {
             type Err = String;
             fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
                 let wanted = s.trim().to_ascii_lowercase();
@@ -203,6 +200,7 @@ macro_rules! named_choice {
         }
     };
 }
+pub(crate) use named_choice;
 named_choice!(ErrorModel, "error model");
 named_choice!(BiasHypothesis, "bias hypothesis");
 

@@ -64,6 +64,13 @@ impl<T> LegPair<T> {
             Leg::Right => &self.right,
         }
     }
+
+    pub fn get_mut(&mut self, leg: Leg) -> &mut T {
+        match leg {
+            Leg::Left => &mut self.left,
+            Leg::Right => &mut self.right,
+        }
+    }
 }
 
 impl<T: Default> Default for LegPair<T> {
@@ -125,9 +132,10 @@ pub struct AnalysisOptions {
     pub bias: BiasHypothesis,
     /// Remove each stride's gyro drift (see [`StrideOptions::remove_angle_drift`]).
     pub remove_angle_drift: bool,
-    /// Where the pendulum boundary conditions are taken: at each
-    /// shank-vertical instant or averaged over the foot flat next to it (at
-    /// most 0.1 s) ([`StrideOptions::pendulum_reference`],
+    /// Where the pendulum boundary conditions are taken: by default
+    /// averaged over the foot flat centred on each shank-vertical instant
+    /// (at most 0.1 s), or at the instant alone as in the thesis
+    /// ([`StrideOptions::pendulum_reference`],
     /// [`crate::stride::estimate_stride_over_stance`], docs/accuracy.md §7).
     pub pendulum_reference: PendulumReference,
     /// Makes SLR paretic / non-paretic.
@@ -175,6 +183,25 @@ impl Default for AnalysisOptions {
 }
 
 impl AnalysisOptions {
+    /// Sets the sensor-to-ankle choices as the command line and the Python
+    /// package take them: a leg's own distance, else `both`, is used for
+    /// that leg and keeps it off the fit; a leg given none uses the fit to
+    /// its recording when `from_data` (falling back to
+    /// [`DEFAULT_SENSOR_TO_ANKLE_M`] where the recording does not determine
+    /// it), else that default.
+    pub fn choose_sensor_to_ankle(
+        &mut self,
+        both: Option<f64>,
+        per_leg: LegPair<Option<f64>>,
+        from_data: bool,
+    ) {
+        for leg in Leg::BOTH {
+            let given = per_leg.get(leg).or(both);
+            *self.sensor_to_ankle_m.get_mut(leg) = given.unwrap_or(DEFAULT_SENSOR_TO_ANKLE_M);
+            *self.ankle_from_data.get_mut(leg) = from_data && given.is_none();
+        }
+    }
+
     /// Checks the options a caller can get wrong (the sensor-to-ankle
     /// distances, the activity thresholds).
     pub(crate) fn validate(&self) -> Result<()> {

@@ -114,6 +114,8 @@ impl PendulumReference {
     }
 }
 
+crate::error_models::named_choice!(PendulumReference, "pendulum reference");
+
 /// Foot-flat samples around a stride's shank-vertical ends, each end's
 /// instant included: `start_before` samples before the opening instant and
 /// `start_after` after it, `end_before` before the closing instant and

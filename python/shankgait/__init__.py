@@ -299,9 +299,11 @@ def analyze(
     *,
     left: Optional[Input] = None,
     right: Optional[Input] = None,
-    sensor_to_ankle_m: float = DEFAULT_SENSOR_TO_ANKLE_M,
+    sensor_to_ankle_m: Optional[float] = None,
     sensor_to_ankle_left_m: Optional[float] = None,
     sensor_to_ankle_right_m: Optional[float] = None,
+    ankle_from_data: bool = False,
+    pendulum_reference: Optional[str] = None,
     model: Optional[str] = None,
     bias: Optional[str] = None,
     paretic: Optional[str] = None,
@@ -345,6 +347,14 @@ def analyze(
       along the shank, m (both legs; default 0.25 m, mid-shank on an
       adult), or per leg with ``sensor_to_ankle_left_m`` / ``_right_m``.
       It sets the inverted-pendulum velocity (thesis 4.2.3).
+    * ``ankle_from_data`` — for the legs given no distance, use the
+      sensor's position relative to the ankle fitted to the recording
+      (reported per leg under ``ankle`` in :meth:`Result.to_dict`; off by
+      default: on real walks it made speeds worse, docs/accuracy.md §6).
+    * ``pendulum_reference`` — where the pendulum boundary conditions are
+      taken: ``"centred"`` (default: averaged over the foot flat centred on
+      each shank-vertical instant, at most 0.1 s), ``"after-before"``, or
+      ``"instant"`` (the thesis, Eq. 5.5); docs/accuracy.md §7.
     * ``model`` — sensor-error model, one of :data:`MODELS` (default
       ``cabscs-sm-numeric``; thesis ch. 3). ``bias`` — the bias direction
       the ``cabscs-sm-*`` models assume.
@@ -363,9 +373,11 @@ def analyze(
     given = [(None, file), ("left", left), ("right", right)]
     given = [(leg, value) for leg, value in given if value is not None]
     common: Dict[str, Any] = dict(
-        sensor_to_ankle_m=float(sensor_to_ankle_m),
+        sensor_to_ankle_m=None if sensor_to_ankle_m is None else float(sensor_to_ankle_m),
         sensor_to_ankle_left_m=sensor_to_ankle_left_m,
         sensor_to_ankle_right_m=sensor_to_ankle_right_m,
+        ankle_from_data=bool(ankle_from_data),
+        pendulum_reference=pendulum_reference,
         model=model,
         bias=bias,
         paretic=paretic,

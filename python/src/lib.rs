@@ -28,6 +28,7 @@ use shankgait::error_models::{BiasHypothesis, ErrorModel};
 use shankgait::io::{self, AccUnit, ChannelUnit, ColumnMapping, GyroUnit, TimeUnit};
 use shankgait::pipeline::{self, AnalysisOptions, LegPair};
 use shankgait::simulator::{self, FreeLivingConfig, SimulationConfig};
+use shankgait::stride::PendulumReference;
 use shankgait::{Error, ImuRecording, Leg};
 
 create_exception!(
@@ -136,9 +137,11 @@ fn file_error(file: &str, error: std::io::Error) -> Error {
 /// CLI): the same defaults, the same overrides.
 #[allow(clippy::too_many_arguments)]
 fn options(
-    sensor_to_ankle_m: f64,
+    sensor_to_ankle_m: Option<f64>,
     sensor_to_ankle_left_m: Option<f64>,
     sensor_to_ankle_right_m: Option<f64>,
+    ankle_from_data: bool,
+    pendulum_reference: Option<&str>,
     model: Option<&str>,
     bias: Option<&str>,
     paretic: Option<&str>,
@@ -155,6 +158,10 @@ fn options(
         Some(name) => BiasHypothesis::from_str(name).map_err(Error::Option)?,
         None => BiasHypothesis::default(),
     };
+    let pendulum_reference = match pendulum_reference {
+        Some(name) => PendulumReference::from_str(name).map_err(Error::Option)?,
+        None => PendulumReference::default(),
+    };
     let paretic = paretic
         .map(|name| Leg::from_str(name).map_err(|e| Error::Option(format!("paretic: {e}"))))
         .transpose()?;
@@ -164,11 +171,8 @@ fn options(
                 .map_err(|e| Error::Option(format!("{mapping_name}: {e}")))
         })
         .transpose()?;
-    Ok(AnalysisOptions {
-        sensor_to_ankle_m: LegPair {
-            left: sensor_to_ankle_left_m.unwrap_or(sensor_to_ankle_m),
-            right: sensor_to_ankle_right_m.unwrap_or(sensor_to_ankle_m),
-        },
+    let mut options = AnalysisOptions {
+        pendulum_reference,
         model,
         bias,
         paretic,
@@ -178,7 +182,16 @@ fn options(
         },
         mapping,
         ..AnalysisOptions::default()
-    })
+    };
+    options.choose_sensor_to_ankle(
+        sensor_to_ankle_m,
+        LegPair {
+            left: sensor_to_ankle_left_m,
+            right: sensor_to_ankle_right_m,
+        },
+        ankle_from_data,
+    );
+    Ok(options)
 }
 
 /// The result as `shankgait analyze --format json` prints it (without the
@@ -193,8 +206,8 @@ fn result_json(result: &shankgait::result::AnalysisResult) -> Result<String, Err
 #[pyfunction]
 #[pyo3(signature = (
     file=None, left=None, right=None, *,
-    sensor_to_ankle_m=pipeline::DEFAULT_SENSOR_TO_ANKLE_M,
-    sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
+    sensor_to_ankle_m=None, sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
+    ankle_from_data=false, pendulum_reference=None,
     model=None, bias=None, paretic=None,
     mapping_json=None, mapping_name="mapping",
     mounting_left=None, mounting_right=None,
@@ -205,9 +218,11 @@ fn analyze_files(
     file: Option<String>,
     left: Option<String>,
     right: Option<String>,
-    sensor_to_ankle_m: f64,
+    sensor_to_ankle_m: Option<f64>,
     sensor_to_ankle_left_m: Option<f64>,
     sensor_to_ankle_right_m: Option<f64>,
+    ankle_from_data: bool,
+    pendulum_reference: Option<&str>,
     model: Option<&str>,
     bias: Option<&str>,
     paretic: Option<&str>,
@@ -220,6 +235,8 @@ fn analyze_files(
         sensor_to_ankle_m,
         sensor_to_ankle_left_m,
         sensor_to_ankle_right_m,
+        ankle_from_data,
+        pendulum_reference,
         model,
         bias,
         paretic,
@@ -297,8 +314,8 @@ type ArrayLeg<'py> = (
 #[pyfunction]
 #[pyo3(signature = (
     legs, *, time_unit="s", acc_unit="mps2", gyr_unit="dps",
-    sensor_to_ankle_m=pipeline::DEFAULT_SENSOR_TO_ANKLE_M,
-    sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
+    sensor_to_ankle_m=None, sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
+    ankle_from_data=false, pendulum_reference=None,
     model=None, bias=None, paretic=None,
     mounting_left=None, mounting_right=None,
 ))]
@@ -309,9 +326,11 @@ fn analyze_arrays(
     time_unit: &str,
     acc_unit: &str,
     gyr_unit: &str,
-    sensor_to_ankle_m: f64,
+    sensor_to_ankle_m: Option<f64>,
     sensor_to_ankle_left_m: Option<f64>,
     sensor_to_ankle_right_m: Option<f64>,
+    ankle_from_data: bool,
+    pendulum_reference: Option<&str>,
     model: Option<&str>,
     bias: Option<&str>,
     paretic: Option<&str>,
@@ -323,6 +342,8 @@ fn analyze_arrays(
             sensor_to_ankle_m,
             sensor_to_ankle_left_m,
             sensor_to_ankle_right_m,
+            ankle_from_data,
+            pendulum_reference,
             model,
             bias,
             paretic,

@@ -44,8 +44,12 @@ def test_simulate_writes_the_clis_file(tmp_path, cli):
          ["--sensor-to-ankle", "0.3", "--sensor-to-ankle-right", "0.2"]),
         ({"model": "cabscs-sm-analytic", "paretic": "right"},
          ["--model", "cabscs-sm-analytic", "--paretic", "right"]),
+        ({"ankle_from_data": True, "sensor_to_ankle_right_m": 0.2},
+         ["--ankle-from-data", "--sensor-to-ankle-right", "0.2"]),
+        ({"pendulum_reference": "instant"}, ["--pendulum-reference", "instant"]),
     ],
-    ids=["defaults", "zero-velocity", "cabgcs-paretic", "sensor-to-ankle", "analytic"],
+    ids=["defaults", "zero-velocity", "cabgcs-paretic", "sensor-to-ankle", "analytic",
+         "ankle-from-data", "instant"],
 )
 def test_simulated_walk(walk, cli, kwargs, args):
     same_as_cli(cli, shankgait.analyze(walk, **kwargs), str(walk), *args)

@@ -57,8 +57,9 @@ def test_no_walking_is_an_analysis_error(walk, tmp_path, cli):
         ({"model": "nope"}, None),
         ({"paretic": "middle"}, None),
         ({"mapping": {"separator": ","}}, None),
+        ({"pendulum_reference": "somewhere"}, None),
     ],
-    ids=["negative-distance", "long-distance", "model", "paretic", "mapping"],
+    ids=["negative-distance", "long-distance", "model", "paretic", "mapping", "pendulum-reference"],
 )
 def test_bad_options_are_option_errors(walk, cli, kwargs, cli_args):
     with pytest.raises(shankgait.OptionError) as caught:

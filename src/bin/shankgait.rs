@@ -44,24 +44,6 @@ enum Command {
     Inspect { file: PathBuf },
 }
 
-/// [`PendulumReference`] on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-enum PendulumReferenceArg {
-    Instant,
-    AfterBefore,
-    Centred,
-}
-
-impl From<PendulumReferenceArg> for PendulumReference {
-    fn from(arg: PendulumReferenceArg) -> Self {
-        match arg {
-            PendulumReferenceArg::Instant => PendulumReference::Instant,
-            PendulumReferenceArg::AfterBefore => PendulumReference::AfterBefore,
-            PendulumReferenceArg::Centred => PendulumReference::Centred,
-        }
-    }
-}
-
 #[derive(Clone, Copy, ValueEnum)]
 enum Format {
     Text,
@@ -102,12 +84,12 @@ struct Choices {
     /// distance is not given; falls back to the distance with a notice.
     #[arg(long)]
     ankle_from_data: bool,
-    /// Where the pendulum boundary conditions are taken: averaged over the
-    /// foot flat centred on each shank-vertical instant (at most 0.1 s,
-    /// the default), after the opening and before the closing instant, or
-    /// at the instant alone (the thesis).
-    #[arg(long, value_enum, default_value_t = PendulumReferenceArg::Centred)]
-    pendulum_reference: PendulumReferenceArg,
+    /// Where the pendulum boundary conditions are taken: "centred" averages
+    /// over the foot flat centred on each shank-vertical instant (at most
+    /// 0.1 s), "after-before" after the opening and before the closing
+    /// instant, "instant" takes the instant alone (the thesis).
+    #[arg(long, default_value_t = PendulumReference::default())]
+    pendulum_reference: PendulumReference,
     /// Sensor-error model.
     #[arg(long, default_value_t = ErrorModel::default())]
     model: ErrorModel,
@@ -140,22 +122,8 @@ impl Choices {
             }
             None => None,
         };
-        let given = |leg: Option<f64>| leg.or(self.sensor_to_ankle);
-        let (left, right) = (
-            given(self.sensor_to_ankle_left),
-            given(self.sensor_to_ankle_right),
-        );
-        let distance = |given: Option<f64>| given.unwrap_or(pipeline::DEFAULT_SENSOR_TO_ANKLE_M);
-        Ok(AnalysisOptions {
-            sensor_to_ankle_m: LegPair {
-                left: distance(left),
-                right: distance(right),
-            },
-            ankle_from_data: LegPair {
-                left: self.ankle_from_data && left.is_none(),
-                right: self.ankle_from_data && right.is_none(),
-            },
-            pendulum_reference: self.pendulum_reference.into(),
+        let mut options = AnalysisOptions {
+            pendulum_reference: self.pendulum_reference,
             model: self.model,
             bias: self.bias,
             paretic: self.paretic,
@@ -165,7 +133,16 @@ impl Choices {
             },
             mapping,
             ..AnalysisOptions::default()
-        })
+        };
+        options.choose_sensor_to_ankle(
+            self.sensor_to_ankle,
+            LegPair {
+                left: self.sensor_to_ankle_left,
+                right: self.sensor_to_ankle_right,
+            },
+            self.ankle_from_data,
+        );
+        Ok(options)
     }
 }
 
