@@ -1,0 +1,422 @@
+//! Which property of a person's (a leg's) signals predicts the leg's speed
+//! or distance error? Issue #9 part 4; the tables of docs/accuracy.md
+//! "Between-person offsets".
+//!
+//! For every measured stride of the MovingReality treadmill trials (belt
+//! speed truth) and of the 10 m walks (nominal distance) it computes
+//! physically motivated features (`examples/common/strides.rs`): the
+//! mounting, the stance shape, the pendulum-predicted ankle's motion
+//! around mid-stance, out-of-plane motion and timing. Each leg's median
+//! feature is correlated (Pearson r) with the leg's error; on the
+//! treadmill, where every stride has the belt as truth, also stride by
+//! stride within each trial (both sides centred on the trial-leg mean), so
+//! that person and speed — confounded between the four people — drop out.
+//!
+//! `cargo run --release --example offset_diagnosis`
+
+#[path = "common/strides.rs"]
+mod strides;
+
+use shankgait::evaluation::{analyze_treadmill_trial, movingreality_trials, shared_data_dir};
+use shankgait::io::{read_file, ColumnMapping};
+use shankgait::pipeline::{analyze, read_inputs, AnalysisOptions, InputFile, Inputs};
+use shankgait::stride::DEFAULT_SENSOR_TO_ANKLE_M;
+use shankgait::Leg;
+use strides::{analyse_leg, median, mounting_angles, pearson, LegStrides, Stride};
+
+/// A feature: its name and how a stride gives it.
+type Feature = (&'static str, fn(&Stride) -> Option<f64>);
+
+fn features() -> Vec<Feature> {
+    vec![
+        ("stride time (s)", |s| Some(s.duration_s)),
+        ("stance (%)", |s| Some(s.stance_pct)),
+        ("|ω| at SV (rad/s)", |s| Some(s.omega_sv_rps)),
+        ("pendulum share L·|ω_SV|/v", |s| Some(s.pendulum_share)),
+        ("SV phase in stance (0 = HS, 1 = TO)", |s| s.sv_phase),
+        ("ankle gain foot-flat → SV, forward (m/s)", |s| {
+            s.ankle_gain_mps.map(|v| v[0])
+        }),
+        ("ankle gain forward / stride speed (%)", |s| {
+            s.ankle_gain_mps.map(|v| 100.0 * v[0] / s.speed_mps)
+        }),
+        ("ankle gain foot-flat → SV, up (m/s)", |s| {
+            s.ankle_gain_mps.map(|v| v[1])
+        }),
+        ("ankle velocity 0–0.1 s after SV, forward (m/s)", |s| {
+            s.ankle_after_sv_mps.map(|v| v[0])
+        }),
+        ("ankle velocity 0–0.1 s after SV, up (m/s)", |s| {
+            s.ankle_after_sv_mps.map(|v| v[1])
+        }),
+        ("ankle residual acc at SV, forward (m/s²)", |s| {
+            s.ankle_acc_sv_mps2.map(|v| v[0])
+        }),
+        ("ankle residual acc at SV, up (m/s²)", |s| {
+            s.ankle_acc_sv_mps2.map(|v| v[1])
+        }),
+        ("incline (% grade)", |s| Some(s.incline_pct)),
+        ("off-plane gyro RMS / ω RMS", |s| Some(s.off_plane_ratio)),
+        ("axial rotation range (deg)", |s| Some(s.axial_range_deg)),
+        ("frontal rotation range (deg)", |s| Some(s.frontal_range_deg)),
+        ("lateral acc RMS (m/s²)", |s| Some(s.lateral_acc_rms_mps2)),
+        ("3-D yaw of progression from shank plane (deg)", |s| {
+            s.yaw_3d_deg.map(f64::abs)
+        }),
+    ]
+}
+
+/// One leg of one trial with its error.
+struct LegRow {
+    group: String,
+    person_leg: String,
+    leg: Leg,
+    /// Relative error of the leg's estimate, %.
+    error_pct: f64,
+    /// Reference speed for per-stride errors (treadmill), m/s.
+    truth_mps: Option<f64>,
+    analysed: LegStrides,
+}
+
+fn leg_feature(row: &LegRow, f: fn(&Stride) -> Option<f64>) -> f64 {
+    median(row.analysed.strides.iter().filter_map(f))
+}
+
+fn mounting_features(row: &LegRow) -> [f64; 3] {
+    let (tilt, turn) = mounting_angles(&row.analysed.mounting);
+    [
+        tilt,
+        turn,
+        row.analysed
+            .mounting
+            .sagittal_energy_fraction
+            .unwrap_or(f64::NAN),
+    ]
+}
+
+/// The sensor-to-ankle distance the features and estimates use, m:
+/// `SHANKGAIT_DIAG_L` or the default 0.25 m (to show that a finding does
+/// not hang on the unpublished distance).
+fn sensor_to_ankle_m() -> f64 {
+    std::env::var("SHANKGAIT_DIAG_L")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(DEFAULT_SENSOR_TO_ANKLE_M)
+}
+
+fn treadmill_rows() -> Vec<LegRow> {
+    let dir = shared_data_dir()
+        .expect("shared/data present")
+        .join("movingreality");
+    let defaults = AnalysisOptions::default();
+    let mut rows = Vec::new();
+    for trial in movingreality_trials(&dir).expect("manifest") {
+        let path = dir.join(&trial.file);
+        let bytes = read_file(&path).expect("readable");
+        let name = path.display().to_string();
+        let inputs = Inputs {
+            two_leg: Some(InputFile {
+                name: &name,
+                bytes: &bytes,
+            }),
+            ..Default::default()
+        };
+        let options = AnalysisOptions {
+            sensor_to_ankle_m: shankgait::pipeline::LegPair::both(sensor_to_ankle_m()),
+            ..defaults.clone()
+        };
+        let pipeline = analyze_treadmill_trial(&dir, &trial, &options).expect("analyses");
+        for (leg, _, imu) in read_inputs(&inputs, None).expect("legs") {
+            let Some(analysed) = analyse_leg(&imu, sensor_to_ankle_m()) else {
+                continue;
+            };
+            let mean = analysed.strides.iter().map(|s| s.speed_mps).sum::<f64>()
+                / analysed.strides.len() as f64;
+            let pipeline_mean = pipeline
+                .legs
+                .iter()
+                .find(|(l, ..)| *l == leg)
+                .map_or(f64::NAN, |(_, s, ..)| *s);
+            eprintln!(
+                "{} {} {leg}: here {mean:.3} m/s ({} strides), pipeline {pipeline_mean:.3}",
+                trial.subject,
+                trial.trial,
+                analysed.strides.len()
+            );
+            rows.push(LegRow {
+                group: format!("{} {}", trial.subject, trial.trial),
+                person_leg: format!("{} {leg}", trial.subject),
+                leg,
+                error_pct: 100.0 * (mean / trial.belt_speed_mps - 1.0),
+                truth_mps: Some(trial.belt_speed_mps),
+                analysed,
+            });
+        }
+    }
+    rows
+}
+
+fn tenmeter_rows() -> Vec<LegRow> {
+    let dir = shared_data_dir().expect("shared/data").join("tenmeter");
+    let mapping = ColumnMapping::from_json(
+        r#"{ "single": {
+          "time": { "kind": "row_index", "rate_hz": 100 },
+          "acc": { "columns": ["acc_x_g", "acc_y_g", "acc_z_g"], "unit": "g" },
+          "gyr": { "columns": ["gyr_x_dps", "gyr_y_dps", "gyr_z_dps"],
+                    "unit": "dps", "scale": 2 } } }"#,
+    )
+    .expect("mapping");
+    let options = AnalysisOptions {
+        mapping: Some(mapping.clone()),
+        ..AnalysisOptions::default()
+    };
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("tenmeter")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.to_string_lossy().ends_with(".csv.gz"))
+        .collect();
+    files.sort();
+    let mut rows = Vec::new();
+    for path in files {
+        let name = path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .replace(".csv.gz", "");
+        let leg = if name.contains("left") {
+            Leg::Left
+        } else {
+            Leg::Right
+        };
+        let bytes = read_file(&path).expect("readable");
+        let file = Some(InputFile {
+            name: &name,
+            bytes: &bytes,
+        });
+        let inputs = match leg {
+            Leg::Left => Inputs {
+                left: file,
+                ..Inputs::default()
+            },
+            Leg::Right => Inputs {
+                right: file,
+                ..Inputs::default()
+            },
+        };
+        let options = AnalysisOptions {
+            sensor_to_ankle_m: shankgait::pipeline::LegPair::both(sensor_to_ankle_m()),
+            ..options.clone()
+        };
+        let analysis = analyze(&inputs, &options, &mut |_| {}).expect("analyses");
+        let Some(distance) = analysis.result.legs.get(leg).and_then(|r| r.walk.distance_m) else {
+            continue;
+        };
+        let legs = read_inputs(&inputs, Some(&mapping)).expect("legs");
+        let (_, _, imu) = &legs[0];
+        let Some(analysed) = analyse_leg(imu, sensor_to_ankle_m()) else {
+            continue;
+        };
+        let person = name.split('_').next().unwrap_or("?").to_string();
+        rows.push(LegRow {
+            group: name.clone(),
+            person_leg: format!("{person} {leg}"),
+            leg,
+            error_pct: 100.0 * (distance / 10.0 - 1.0),
+            truth_mps: None,
+            analysed,
+        });
+    }
+    rows
+}
+
+/// Mean of `value` over the rows of each person-leg: (labels, values).
+fn per_person_leg(rows: &[LegRow], value: impl Fn(&LegRow) -> f64) -> Vec<f64> {
+    let mut labels: Vec<&str> = rows.iter().map(|r| r.person_leg.as_str()).collect();
+    labels.sort();
+    labels.dedup();
+    labels
+        .iter()
+        .map(|l| {
+            let v: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.person_leg == *l)
+                .map(&value)
+                .filter(|x| x.is_finite())
+                .collect();
+            v.iter().sum::<f64>() / v.len() as f64
+        })
+        .collect()
+}
+
+/// Residuals of `y` after a least-squares line on `x`.
+fn residuals(y: &[f64], x: &[f64]) -> Vec<f64> {
+    let n = y.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    y.iter()
+        .zip(x)
+        .map(|(b, a)| b - my - slope * (a - mx))
+        .collect()
+}
+
+fn fmt_r((r, n): (f64, usize)) -> String {
+    if r.is_finite() {
+        format!("{r:+.2} ({n})")
+    } else {
+        format!("– ({n})")
+    }
+}
+
+fn report(title: &str, rows: &[LegRow]) {
+    println!("\n### {title}\n");
+    let names = features();
+    // Per-leg table.
+    print!("| trial-leg | error % | tilt ° | turn ° | sagittal energy |");
+    for (name, _) in &names {
+        print!(" {name} |");
+    }
+    println!();
+    println!("|{}", "---|".repeat(5 + names.len()));
+    for r in rows {
+        let m = mounting_features(r);
+        print!(
+            "| {} {} | {:+.1} | {:.0} | {:.0} | {:.3} |",
+            r.group, r.leg, r.error_pct, m[0], m[1], m[2]
+        );
+        for (_, f) in &names {
+            print!(" {:.3} |", leg_feature(r, *f));
+        }
+        println!();
+    }
+    // Correlations.
+    let errors: Vec<f64> = rows.iter().map(|r| r.error_pct).collect();
+    let person_errors = per_person_leg(rows, |r| r.error_pct);
+    let truth: Vec<f64> = rows.iter().map(|r| r.truth_mps.unwrap_or(f64::NAN)).collect();
+    let with_truth = truth.iter().all(|t| t.is_finite());
+    println!(
+        "\n| feature | r with the error, per trial-leg (n) | per person-leg (n) | {}within trial-legs, per stride (n) |",
+        if with_truth {
+            "partial r given belt speed (n) | "
+        } else {
+            ""
+        }
+    );
+    println!("|---|---|---|{}", if with_truth { "---|---|" } else { "" });
+    let mut columns: Vec<(String, Box<dyn Fn(&LegRow) -> f64>)> = vec![
+        (
+            "mounting: shank-axis tilt (deg)".into(),
+            Box::new(|r| mounting_features(r)[0]),
+        ),
+        (
+            "mounting: turn about the shank (deg)".into(),
+            Box::new(|r| mounting_features(r)[1]),
+        ),
+        (
+            "mounting: sagittal share of gyro energy".into(),
+            Box::new(|r| mounting_features(r)[2]),
+        ),
+    ];
+    for (name, f) in names.iter().copied() {
+        columns.push((name.to_string(), Box::new(move |r| leg_feature(r, f))));
+    }
+    let stride_level: Vec<Option<fn(&Stride) -> Option<f64>>> = (0..3)
+        .map(|_| None)
+        .chain(names.iter().map(|(_, f)| Some(*f)))
+        .collect();
+    for ((name, value), stride_f) in columns.iter().zip(stride_level) {
+        let x: Vec<f64> = rows.iter().map(|r| value(r)).collect();
+        let per_leg = pearson(&x, &errors);
+        let per_person = pearson(&per_person_leg(rows, |r| value(r)), &person_errors);
+        print!("| {name} | {} | {} |", fmt_r(per_leg), fmt_r(per_person));
+        if with_truth {
+            let ok: Vec<usize> = (0..x.len()).filter(|&i| x[i].is_finite()).collect();
+            let xs: Vec<f64> = ok.iter().map(|&i| x[i]).collect();
+            let es: Vec<f64> = ok.iter().map(|&i| errors[i]).collect();
+            let ts: Vec<f64> = ok.iter().map(|&i| truth[i]).collect();
+            let partial = pearson(&residuals(&xs, &ts), &residuals(&es, &ts));
+            print!(" {} |", fmt_r(partial));
+            // Stride by stride, centred per trial-leg.
+            let (mut sx, mut se) = (Vec::new(), Vec::new());
+            if let Some(f) = stride_f {
+                for r in rows {
+                    let belt = r.truth_mps.unwrap();
+                    let pairs: Vec<(f64, f64)> = r
+                        .analysed
+                        .strides
+                        .iter()
+                        .filter_map(|s| f(s).map(|v| (v, 100.0 * (s.speed_mps / belt - 1.0))))
+                        .filter(|(v, _)| v.is_finite())
+                        .collect();
+                    if pairs.len() < 3 {
+                        continue;
+                    }
+                    let mx = pairs.iter().map(|p| p.0).sum::<f64>() / pairs.len() as f64;
+                    let me = pairs.iter().map(|p| p.1).sum::<f64>() / pairs.len() as f64;
+                    for (v, e) in pairs {
+                        sx.push(v - mx);
+                        se.push(e - me);
+                    }
+                }
+                print!(" {} |", fmt_r(pearson(&sx, &se)));
+            } else {
+                print!(" (one value per leg) |");
+            }
+        }
+        println!();
+    }
+}
+
+/// The error the ankle's gain predicts (a still ankle in foot flat read
+/// as the pendulum's pivot at SV would make the estimate short by the
+/// gain) against the measured error, per trial-leg, with the least-squares
+/// line through them.
+fn prediction(title: &str, rows: &[LegRow]) {
+    println!("\n### {title}\n");
+    println!("| trial-leg | measured error % | −100·gain/speed % |\n|---|---|---|");
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for r in rows {
+        let predicted = -median(r.analysed.strides.iter().filter_map(|s| {
+            s.ankle_gain_mps.map(|v| 100.0 * v[0] / s.speed_mps)
+        }));
+        println!("| {} {} | {:+.1} | {:+.1} |", r.group, r.leg, r.error_pct, predicted);
+        x.push(predicted);
+        y.push(r.error_pct);
+    }
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let slope = sxy / sxx;
+    let after: Vec<f64> = x.iter().zip(&y).map(|(p, e)| e - p).collect();
+    let sd = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    };
+    println!(
+        "\nerror ≈ {:+.2} + {slope:.2}·predicted (r = {:+.2}, n = {}); measured error mean {my:+.1} % SD {:.1}; \
+         measured − predicted mean {:+.1} % SD {:.1}",
+        my - slope * mx,
+        pearson(&x, &y).0,
+        x.len(),
+        sd(&y),
+        after.iter().sum::<f64>() / n,
+        sd(&after)
+    );
+}
+
+fn main() {
+    let treadmill = treadmill_rows();
+    report(
+        "MovingReality treadmill: speed error against the belt, default pipeline, L = 0.25 m",
+        &treadmill,
+    );
+    prediction("Treadmill: error predicted by the ankle's gain", &treadmill);
+    let ten = tenmeter_rows();
+    prediction("10 m walks: error predicted by the ankle's gain", &ten);
+    report(
+        "10 m walks: distance error against 10 m, default pipeline, L = 0.25 m",
+        &ten,
+    );
+}
