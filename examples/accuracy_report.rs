@@ -162,6 +162,7 @@ fn main() {
         "gaps bridged by the line alone (thesis; no stride shape)",
         &|o| o.gaps.stride_shape = false,
     );
+    with("3-D strides (stride3d)", &|o| o.three_d_strides = true);
     with("all thesis choices together", &|o| {
         o.gaps.stride_shape = false;
         o.bias = BiasHypothesis::EqualAxes;

@@ -58,7 +58,9 @@ fn features() -> Vec<Feature> {
         ("incline (% grade)", |s| Some(s.incline_pct)),
         ("off-plane gyro RMS / ω RMS", |s| Some(s.off_plane_ratio)),
         ("axial rotation range (deg)", |s| Some(s.axial_range_deg)),
-        ("frontal rotation range (deg)", |s| Some(s.frontal_range_deg)),
+        ("frontal rotation range (deg)", |s| {
+            Some(s.frontal_range_deg)
+        }),
         ("lateral acc RMS (m/s²)", |s| Some(s.lateral_acc_rms_mps2)),
         ("3-D yaw of progression from shank plane (deg)", |s| {
             s.yaw_3d_deg.map(f64::abs)
@@ -208,7 +210,12 @@ fn tenmeter_rows() -> Vec<LegRow> {
             ..options.clone()
         };
         let analysis = analyze(&inputs, &options, &mut |_| {}).expect("analyses");
-        let Some(distance) = analysis.result.legs.get(leg).and_then(|r| r.walk.distance_m) else {
+        let Some(distance) = analysis
+            .result
+            .legs
+            .get(leg)
+            .and_then(|r| r.walk.distance_m)
+        else {
             continue;
         };
         let legs = read_inputs(&inputs, Some(&mapping)).expect("legs");
@@ -293,7 +300,10 @@ fn report(title: &str, rows: &[LegRow]) {
     // Correlations.
     let errors: Vec<f64> = rows.iter().map(|r| r.error_pct).collect();
     let person_errors = per_person_leg(rows, |r| r.error_pct);
-    let truth: Vec<f64> = rows.iter().map(|r| r.truth_mps.unwrap_or(f64::NAN)).collect();
+    let truth: Vec<f64> = rows
+        .iter()
+        .map(|r| r.truth_mps.unwrap_or(f64::NAN))
+        .collect();
     let with_truth = truth.iter().all(|t| t.is_finite());
     println!(
         "\n| feature | r with the error, per trial-leg (n) | per person-leg (n) | {}within trial-legs, per stride (n) |",
@@ -377,10 +387,16 @@ fn prediction(title: &str, rows: &[LegRow]) {
     println!("| trial-leg | measured error % | −100·gain/speed % |\n|---|---|---|");
     let (mut x, mut y) = (Vec::new(), Vec::new());
     for r in rows {
-        let predicted = -median(r.analysed.strides.iter().filter_map(|s| {
-            s.ankle_gain_mps.map(|v| 100.0 * v[0] / s.speed_mps)
-        }));
-        println!("| {} {} | {:+.1} | {:+.1} |", r.group, r.leg, r.error_pct, predicted);
+        let predicted = -median(
+            r.analysed
+                .strides
+                .iter()
+                .filter_map(|s| s.ankle_gain_mps.map(|v| 100.0 * v[0] / s.speed_mps)),
+        );
+        println!(
+            "| {} {} | {:+.1} | {:+.1} |",
+            r.group, r.leg, r.error_pct, predicted
+        );
         x.push(predicted);
         y.push(r.error_pct);
     }

@@ -19,7 +19,7 @@ mod strides;
 
 use shankgait::evaluation::{benchmark_configs, movingreality_trials, shared_data_dir};
 use shankgait::io::{read_file, ColumnMapping};
-use shankgait::pipeline::{read_inputs, InputFile, Inputs};
+use shankgait::pipeline::{analyze, read_inputs, AnalysisOptions, InputFile, Inputs};
 use shankgait::simulator::{simulate, OutOfPlane, SensorErrors};
 use shankgait::stats::bland_altman;
 use shankgait::stride::DEFAULT_SENSOR_TO_ANKLE_M;
@@ -31,7 +31,9 @@ type Variant = (&'static str, fn(&Stride) -> Option<f64>);
 
 fn variants() -> [Variant; 6] {
     [
-        ("sagittal, default model (cabscs-sm-numeric)", |s| Some(s.speed_mps)),
+        ("sagittal, default model (cabscs-sm-numeric)", |s| {
+            Some(s.speed_mps)
+        }),
         ("3-D, default model's hypothesis", |s| s.speed_3d_sm_mps),
         ("sagittal, cabgcs", |s| s.speed_cabgcs_mps),
         ("3-D, cabgcs", |s| s.speed_3d_cabgcs_mps),
@@ -148,10 +150,20 @@ fn treadmill_table() {
                 print!(" {mean:.3} |");
                 pairs[i][leg.index()].push((mean, trial.belt_speed_mps));
             }
-            let yaw = median(analysed.strides.iter().filter_map(|s| s.yaw_3d_deg.map(f64::abs)));
+            let yaw = median(
+                analysed
+                    .strides
+                    .iter()
+                    .filter_map(|s| s.yaw_3d_deg.map(f64::abs)),
+            );
             println!(" {yaw:.1} |");
             tilts.extend(analysed.strides.iter().filter_map(|s| s.end_tilt_3d_deg));
-            yaws.extend(analysed.strides.iter().filter_map(|s| s.yaw_3d_deg.map(f64::abs)));
+            yaws.extend(
+                analysed
+                    .strides
+                    .iter()
+                    .filter_map(|s| s.yaw_3d_deg.map(f64::abs)),
+            );
         }
     }
     println!("\n| estimate | left: bias [95 % limits] m/s | right: bias [95 % limits] m/s |\n|---|---|---|");
@@ -192,6 +204,13 @@ fn tenmeter_table() {
     files.sort();
     // Per recording: summed stride length 3-D / sagittal − 1, per model.
     let (mut gcs, mut scs, mut yaws) = (Vec::new(), Vec::new(), Vec::new());
+    // Distance walked by the pipeline, sagittal (default) and 3-D strides.
+    let mut distances = [Vec::new(), Vec::new()];
+    let pipeline_options = |three_d_strides| AnalysisOptions {
+        mapping: Some(mapping.clone()),
+        three_d_strides,
+        ..AnalysisOptions::default()
+    };
     for path in files {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let bytes = read_file(&path).expect("readable");
@@ -210,6 +229,24 @@ fn tenmeter_table() {
                 ..Inputs::default()
             }
         };
+        let walked: Vec<Option<f64>> = [false, true]
+            .iter()
+            .map(|&three_d| {
+                let analysis =
+                    analyze(&inputs, &pipeline_options(three_d), &mut |_| {}).expect("analyses");
+                let distance = analysis
+                    .result
+                    .legs
+                    .iter()
+                    .next()
+                    .and_then(|(_, r)| r.walk.distance_m);
+                distance
+            })
+            .collect();
+        if let [Some(sagittal), Some(three_d)] = walked[..] {
+            distances[0].push(sagittal - 10.0);
+            distances[1].push(three_d - 10.0);
+        }
         let legs = read_inputs(&inputs, Some(&mapping)).expect("legs");
         let Some(analysed) = analyse_leg(&legs[0].2, DEFAULT_SENSOR_TO_ANKLE_M) else {
             continue;
@@ -226,7 +263,12 @@ fn tenmeter_table() {
         };
         gcs.push(ratio(|s| s.speed_3d_cabgcs_mps, |s| s.speed_cabgcs_mps));
         scs.push(ratio(|s| s.speed_3d_cabscs_mps, |s| s.speed_cabscs_mps));
-        yaws.extend(analysed.strides.iter().filter_map(|s| s.yaw_3d_deg.map(f64::abs)));
+        yaws.extend(
+            analysed
+                .strides
+                .iter()
+                .filter_map(|s| s.yaw_3d_deg.map(f64::abs)),
+        );
     }
     let summary = |x: &[f64]| {
         let m = x.iter().sum::<f64>() / x.len() as f64;
@@ -238,6 +280,14 @@ fn tenmeter_table() {
     println!("| cabgcs | {} |", summary(&gcs));
     println!("| cabscs | {} |", summary(&scs));
     println!("\nmedian |yaw| {:.1}°", median(yaws));
+    println!("\n| pipeline | distance − 10 m |\n|---|---|");
+    let metres = |x: &[f64]| {
+        let m = x.iter().sum::<f64>() / x.len() as f64;
+        let sd = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt();
+        format!("{m:+.2} ± {sd:.2} m (n = {})", x.len())
+    };
+    println!("| default (sagittal strides) | {} |", metres(&distances[0]));
+    println!("| 3-D strides | {} |", metres(&distances[1]));
 }
 
 fn main() {

@@ -68,6 +68,13 @@ fn main() {
     let mut equal = defaults.clone();
     equal.bias = BiasHypothesis::EqualAxes;
     run("equal-axes bias", &equal);
+    run(
+        "3-D strides (stride3d)",
+        &AnalysisOptions {
+            three_d_strides: true,
+            ..defaults.clone()
+        },
+    );
     let mut drift = defaults.clone();
     drift.remove_angle_drift = false;
     run("no gyro drift removal", &drift);

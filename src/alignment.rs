@@ -404,6 +404,11 @@ impl Mounting {
                     [g.dot(&t).to_radians(), g.dot(&n).to_radians()]
                 })
                 .collect(),
+            acc_z_mps2: recording
+                .acc_mps2
+                .iter()
+                .map(|a| Vector3::from(*a).dot(&z))
+                .collect(),
             gaps: recording.gaps.clone(),
         }
     }

@@ -69,6 +69,7 @@
 //!     acc_t_mps2: vec![0.0; 1000],
 //!     acc_n_mps2: vec![9.81; 1000],
 //!     off_plane_rps: vec![],
+//!     acc_z_mps2: vec![],
 //!     gaps: vec![],
 //! };
 //! assert!(detect_strides(&still, &EventParams::default()).unwrap().is_empty());
@@ -1111,6 +1112,7 @@ mod tests {
             acc_t_mps2: vec![0.0; n],
             acc_n_mps2: vec![crate::GRAVITY_MPS2; n],
             off_plane_rps: Vec::new(),
+            acc_z_mps2: Vec::new(),
             gaps: vec![],
         }
     }

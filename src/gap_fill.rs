@@ -479,6 +479,7 @@ mod tests {
             acc_n_mps2: omega.iter().map(|w| 9.81 - w).collect(),
             omega_rps: omega,
             off_plane_rps: Vec::new(),
+            acc_z_mps2: Vec::new(),
             gaps: vec![Gap {
                 start_s: a as f64 / 100.0,
                 end_s: b as f64 / 100.0,

@@ -20,7 +20,7 @@
 //! | zero-phase Butterworth conditioning | [`filter`] |
 //! | sensor-to-shank alignment | [`alignment`] |
 //! | gait events and stride segmentation | [`events`] |
-//! | per-stride integration | [`stride`] |
+//! | per-stride integration | [`stride`], in 3-D [`stride3d`] |
 //! | one stride's measurement and marks | [`measure`], [`activity`] |
 //! | sensor-error models | [`error_models`] |
 //! | trial summaries and symmetry | [`trial`] |
@@ -65,6 +65,7 @@ pub mod simulator;
 pub mod stats;
 pub mod streaming;
 pub mod stride;
+pub mod stride3d;
 pub mod trial;
 pub mod walk;
 pub mod wear;

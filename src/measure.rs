@@ -16,6 +16,7 @@ use crate::pipeline::AnalysisOptions;
 use crate::recording::{Leg, SagittalSignals};
 use crate::result::StrideResult;
 use crate::stride::{estimate_stride, StrideEstimate, StrideOptions, StrideSignals};
+use crate::stride3d::{estimate_stride_3d, Stride3dSignals};
 
 pub(crate) fn stride_signals<'a>(
     signals: &'a SagittalSignals,
@@ -44,6 +45,7 @@ pub(crate) fn stride_options(leg: Leg, options: &AnalysisOptions) -> StrideOptio
         model: options.model,
         bias: options.bias,
         remove_angle_drift: options.remove_angle_drift,
+        three_d: options.three_d_strides,
     }
 }
 
@@ -54,10 +56,27 @@ pub(crate) fn integration_signals(
     options: &AnalysisOptions,
 ) -> Result<SagittalSignals> {
     let (filters, fs) = (&options.filters, raw.sample_rate_hz);
+    // The 3-D channels take the same cut-offs when a 3-D stride uses them.
+    let known = raw.off_plane_rps.len() == raw.len() && raw.acc_z_mps2.len() == raw.len();
+    let (off_plane_rps, acc_z_mps2) = if options.three_d_strides && known && !raw.is_empty() {
+        let about = |i: usize| -> Vec<f64> { raw.off_plane_rps.iter().map(|r| r[i]).collect() };
+        let (t, n) = (
+            low_pass(&about(0), filters.integration_gyro_hz, fs)?,
+            low_pass(&about(1), filters.integration_gyro_hz, fs)?,
+        );
+        (
+            t.into_iter().zip(n).map(|(t, n)| [t, n]).collect(),
+            low_pass(&raw.acc_z_mps2, filters.integration_acc_hz, fs)?,
+        )
+    } else {
+        (raw.off_plane_rps.clone(), raw.acc_z_mps2.clone())
+    };
     Ok(SagittalSignals {
         omega_rps: low_pass(&raw.omega_rps, filters.integration_gyro_hz, fs)?,
         acc_t_mps2: low_pass(&raw.acc_t_mps2, filters.integration_acc_hz, fs)?,
         acc_n_mps2: low_pass(&raw.acc_n_mps2, filters.integration_acc_hz, fs)?,
+        off_plane_rps,
+        acc_z_mps2,
         ..raw.clone()
     })
 }
@@ -79,9 +98,25 @@ pub(crate) fn measure_stride(
         .and_then(|off_plane| {
             activity::heading_change_rad(signals.omega_rps, off_plane, signals.dt_s)
         });
-    let estimate = match &events.rejection {
-        Some(reason) => Err(reason.to_string()),
-        None => estimate_stride(&signals, options)
+    let range = events.start..=events.end;
+    let three_d = match (
+        integration.off_plane_rps.get(range.clone()),
+        integration.acc_z_mps2.get(range),
+    ) {
+        (Some(off_plane_rps), Some(acc_z_mps2)) if options.three_d => Some(Stride3dSignals {
+            sagittal: signals,
+            off_plane_rps,
+            acc_z_mps2,
+        }),
+        _ => None,
+    };
+    let estimate = match (&events.rejection, three_d) {
+        (Some(reason), _) => Err(reason.to_string()),
+        // A 3-D stride's displacement is already its chord.
+        (None, Some(three_d)) => {
+            estimate_stride_3d(&three_d, options).map_err(|e| format!("estimation failed: {e}"))
+        }
+        (None, None) => estimate_stride(&signals, options)
             .map(|estimate| match heading_change_rad {
                 Some(change) => along_heading(estimate, change),
                 None => estimate,

@@ -112,6 +112,10 @@ pub struct AnalysisOptions {
     pub bias: BiasHypothesis,
     /// Remove each stride's gyro drift (see [`StrideOptions::remove_angle_drift`]).
     pub remove_angle_drift: bool,
+    /// Integrate each stride in 3-D ([`crate::stride3d`],
+    /// [`StrideOptions::three_d`]); off by default. Needs `cabgcs`, `cabscs`
+    /// or `cabscs-sm-numeric` with the shank-axis bias.
+    pub three_d_strides: bool,
     /// Makes SLR paretic / non-paretic.
     pub paretic: Option<Leg>,
     pub filters: FilterSettings,
@@ -140,6 +144,7 @@ impl Default for AnalysisOptions {
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: StrideOptions::default().remove_angle_drift,
+            three_d_strides: StrideOptions::default().three_d,
             paretic: None,
             filters: FilterSettings::default(),
             events: EventParams::default(),
@@ -161,6 +166,13 @@ impl AnalysisOptions {
         self.activity.validate()?;
         self.bouts.validate()?;
         self.wear.validate()?;
+        if self.three_d_strides && !crate::stride3d::supports(self.model, self.bias) {
+            return Err(Error::Option(format!(
+                "3-D strides have no form of {} with the {} bias (use cabgcs, cabscs or \
+                 cabscs-sm-numeric with the shank-axis bias)",
+                self.model, self.bias
+            )));
+        }
         for leg in Leg::BOTH {
             let l = *self.sensor_to_ankle_m.get(leg);
             if !(l.is_finite() && l > 0.0 && l < 1.0) {

@@ -142,6 +142,11 @@ pub struct SagittalSignals {
     /// known (signals made without a 3-axis gyro).
     #[serde(default)]
     pub off_plane_rps: Vec<[f64; 2]>,
+    /// Specific force along z (to the subject's right), m/s²: with
+    /// `off_plane_rps`, what a stride integrated in 3-D needs
+    /// ([`crate::stride3d`]). Empty when not known.
+    #[serde(default)]
+    pub acc_z_mps2: Vec<f64>,
     /// Gaps carried over from the uniform recording.
     pub gaps: Vec<Gap>,
 }

@@ -65,6 +65,13 @@ pub struct StrideOptions {
     /// projection by almost a degree by the end of a stride. Segments that
     /// do not end shank-vertical ([`estimate_segment`]) are left alone.
     pub remove_angle_drift: bool,
+    /// Integrates each stride in 3-D ([`crate::stride3d`]) where the
+    /// off-plane channels are known, instead of in the sagittal plane. Off
+    /// by default (`docs/accuracy.md`, "3-D strides": it recovers the
+    /// simulator's out-of-plane motion but reads the real treadmill strides
+    /// only 0.5–1 % faster). Read by the stride measurement, not by
+    /// [`estimate_stride`], which is the sagittal method.
+    pub three_d: bool,
 }
 
 impl Default for StrideOptions {
@@ -74,6 +81,7 @@ impl Default for StrideOptions {
             model: ErrorModel::default(),
             bias: BiasHypothesis::default(),
             remove_angle_drift: true,
+            three_d: false,
         }
     }
 }
@@ -863,6 +871,7 @@ mod tests {
                 model: ErrorModel::ALL[model_index],
                 bias: BiasHypothesis::ALL[bias_index],
                 remove_angle_drift: model_index % 2 == 0,
+                three_d: false,
             };
             if let Ok(estimate) = estimate_stride(&signals, &options) {
                 proptest::prop_assert!(estimate.speed_mps.is_finite() && estimate.incline_pct.is_finite());

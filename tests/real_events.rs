@@ -65,6 +65,7 @@ fn sagittal(
         acc_t_mps2,
         acc_n_mps2,
         off_plane_rps: vec![],
+        acc_z_mps2: vec![],
         gaps: vec![],
     }
 }

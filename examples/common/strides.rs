@@ -148,7 +148,8 @@ pub fn analyse_leg(imu: &ImuRecording, l_m: f64) -> Option<LegStrides> {
         .map(|g| project(g, 1f64.to_radians()))
         .collect();
     let acc: Vec<[f64; 3]> = uniform.acc_mps2.iter().map(|a| project(a, 1.0)).collect();
-    let column = |x: &[[f64; 3]], i: usize| low_pass(&x.iter().map(|v| v[i]).collect::<Vec<_>>(), fs);
+    let column =
+        |x: &[[f64; 3]], i: usize| low_pass(&x.iter().map(|v| v[i]).collect::<Vec<_>>(), fs);
     let w = [column(&gyr, 0), column(&gyr, 1), column(&gyr, 2)];
     let f = [column(&acc, 0), column(&acc, 1), column(&acc, 2)];
     let measured: Vec<&StrideEvents> = events
@@ -297,7 +298,11 @@ pub fn analyse_leg(imu: &ImuRecording, l_m: f64) -> Option<LegStrides> {
 
 /// θ at sample `k` from θ = 0 at sample `zero` (trapezoid, bias removed).
 fn theta_at(omega: &[f64], zero: usize, k: usize, dt: f64, bias: f64) -> f64 {
-    let (a, b, sign) = if k >= zero { (zero, k, 1.0) } else { (k, zero, -1.0) };
+    let (a, b, sign) = if k >= zero {
+        (zero, k, 1.0)
+    } else {
+        (k, zero, -1.0)
+    };
     sign * (a..b)
         .map(|i| 0.5 * dt * (omega[i] + omega[i + 1] - 2.0 * bias))
         .sum::<f64>()
@@ -379,7 +384,12 @@ fn end_vertical_bias(w_b: &[Vector3<f64>], dt: f64) -> Option<Vector3<f64>> {
 /// the world and gravity removed, integrated from the 3-D pendulum
 /// velocity ω × r (r = L along the shank) and made to end at the same
 /// reference at the closing event by a constant bias.
-pub fn stride_3d(w_b: &[Vector3<f64>], f_b: &[Vector3<f64>], dt: f64, l_m: f64) -> Option<Stride3d> {
+pub fn stride_3d(
+    w_b: &[Vector3<f64>],
+    f_b: &[Vector3<f64>],
+    dt: f64,
+    l_m: f64,
+) -> Option<Stride3d> {
     let n = w_b.len();
     if n < 3 || f_b.len() != n {
         return None;
@@ -442,8 +452,7 @@ pub fn stride_3d(w_b: &[Vector3<f64>], f_b: &[Vector3<f64>], dt: f64, l_m: f64) 
     // Misalignment φ (about t and z) + shank-axis bias b:
     // v(T) = v0 + R(φ)(∫C f − b ∫C n̂) − g T ŷ = v_ref(T).
     let rot = |x: &Vector3<f64>| *Rotation3::new(Vector3::new(x[0], 0.0, x[1])).matrix();
-    let residual =
-        |x: &Vector3<f64>| v0 + rot(x) * (sf - sn * x[2]) - gravity * t - v_ref;
+    let residual = |x: &Vector3<f64>| v0 + rot(x) * (sf - sn * x[2]) - gravity * t - v_ref;
     let mut x = Vector3::zeros();
     let mut solved = false;
     for _ in 0..20 {

@@ -337,6 +337,7 @@ impl Simulation {
             acc_t_mps2: Vec::with_capacity(count),
             acc_n_mps2: Vec::with_capacity(count),
             off_plane_rps: Vec::new(),
+            acc_z_mps2: Vec::new(),
             gaps: Vec::new(),
         };
         for k in 0..count {
