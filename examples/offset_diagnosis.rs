@@ -16,9 +16,11 @@
 
 #[path = "common/strides.rs"]
 mod strides;
+#[path = "../tests/support/table.rs"]
+mod table;
 
 use shankgait::evaluation::{analyze_treadmill_trial, movingreality_trials, shared_data_dir};
-use shankgait::io::{read_file, ColumnMapping};
+use shankgait::io::{read_file, read_recordings, ColumnMapping};
 use shankgait::pipeline::{analyze, read_inputs, AnalysisOptions, InputFile, Inputs};
 use shankgait::stride::DEFAULT_SENSOR_TO_ANKLE_M;
 use shankgait::Leg;
@@ -422,6 +424,179 @@ fn prediction(title: &str, rows: &[LegRow]) {
     );
 }
 
+// ---------------------------------------------------------------- Marpino
+
+/// Heel-pressure events, as `tests/real_events.rs` finds them (its
+/// documentation gives the reasons): a crossing of 35 % of the trial's
+/// range marks a loading (`rising`) or unloading, the event is the nearest
+/// crossing of 20 % of the local range (0.3 s either side); sensors with
+/// less than 150 ADC counts of range give none.
+fn pressure_events(time_s: &[f64], pressure: &[f64], rising: bool) -> Option<Vec<f64>> {
+    const DETECT: f64 = 0.35;
+    const THRESHOLD: f64 = 0.2;
+    const WINDOW: usize = 30;
+    const MIN_RANGE_ADC: f64 = 150.0;
+    let mut sorted: Vec<f64> = pressure.iter().copied().filter(|p| p.is_finite()).collect();
+    sorted.sort_by(f64::total_cmp);
+    if sorted.len() < 10 {
+        return None;
+    }
+    let pct = |q: f64| sorted[((sorted.len() - 1) as f64 * q) as usize];
+    let (low, high) = (pct(0.05), pct(0.95));
+    if high - low < MIN_RANGE_ADC {
+        return None;
+    }
+    let middle = low + DETECT * (high - low);
+    let n = pressure.len();
+    let mut events = Vec::new();
+    for i in 1..n {
+        let loaded_now = pressure[i] >= middle;
+        if loaded_now == (pressure[i - 1] >= middle) || loaded_now != rising {
+            continue;
+        }
+        let before = &pressure[i.saturating_sub(WINDOW)..i];
+        let after = &pressure[i..(i + WINDOW).min(n)];
+        let (unloaded, loaded) = if rising {
+            (before, after)
+        } else {
+            (after, before)
+        };
+        let lo = unloaded.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = loaded.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if hi - lo < MIN_RANGE_ADC {
+            continue;
+        }
+        let level = lo + THRESHOLD * (hi - lo);
+        let crosses =
+            |k: usize| (pressure[k - 1] < level) == rising && (pressure[k] < level) != rising;
+        if let Some(k) = (i.saturating_sub(WINDOW).max(1)..(i + WINDOW).min(n))
+            .filter(|&k| crosses(k))
+            .min_by_key(|&k| k.abs_diff(i))
+        {
+            let (a, b) = (pressure[k - 1], pressure[k]);
+            events.push(time_s[k - 1] + (level - a) / (b - a) * (time_s[k] - time_s[k - 1]));
+        }
+    }
+    Some(events)
+}
+
+/// Where the mid-stance shank-vertical event sits against heel off (the
+/// heel pressure falling) on the Marpino walks: the pendulum model takes
+/// the ankle as still at SV, which a lifting heel is not.
+fn marpino_heel_off() {
+    let dir = shared_data_dir().expect("shared/data").join("marpino");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("marpino")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.to_string_lossy().ends_with(".csv.gz"))
+        .collect();
+    files.sort();
+    let mapping = ColumnMapping::marpino_shanks();
+    // Per cohort: (SV − heel off, s; ankle gain forward, m/s; stride speed).
+    let mut cohorts: std::collections::BTreeMap<String, Vec<(f64, f64, f64)>> = Default::default();
+    for path in files {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let cohort = name.split("__").next().unwrap().to_string();
+        let bytes = read_file(&path).expect("readable");
+        let Ok(recordings) = read_recordings(&name, &bytes, Some(&mapping)) else {
+            continue;
+        };
+        for (side, imu) in [("r", &recordings.right), ("l", &recordings.left)] {
+            let Some(imu) = imu else { continue };
+            let Some(analysed) = analyse_leg(imu, sensor_to_ankle_m()) else {
+                continue;
+            };
+            let heel = format!("{side}foot_ext2");
+            let pressure = table::named_columns(&name, &bytes, &[&heel]);
+            if pressure[0].len() != imu.time_s.len() {
+                continue;
+            }
+            let (Some(contacts), Some(lifts)) = (
+                pressure_events(&imu.time_s, &pressure[0], true),
+                pressure_events(&imu.time_s, &pressure[0], false),
+            ) else {
+                continue;
+            };
+            for s in &analysed.strides {
+                let sv = s.start_s + s.duration_s;
+                // The heel contact of this stance, and the heel off after it.
+                let Some(&contact) = contacts
+                    .iter()
+                    .filter(|&&c| c < sv && sv - c < 1.0)
+                    .max_by(|a, b| a.total_cmp(b))
+                else {
+                    continue;
+                };
+                let Some(&lift) = lifts
+                    .iter()
+                    .filter(|&&l| l > contact && l - contact < 1.5)
+                    .min_by(|a, b| a.total_cmp(b))
+                else {
+                    continue;
+                };
+                let gain = s.ankle_gain_mps.map_or(f64::NAN, |v| v[0]);
+                cohorts
+                    .entry(cohort.clone())
+                    .or_default()
+                    .push((sv - lift, gain, s.speed_mps));
+            }
+        }
+    }
+    println!("\n### Marpino: the shank-vertical event against heel off (heel pressure)\n");
+    println!("| cohort | SVs | SV after heel off | median SV − heel off (ms) | median stride speed (m/s) | r(SV − heel off, ankle gain) | r(SV − heel off, stride speed) |\n|---|---|---|---|---|---|---|");
+    let mut all = Vec::new();
+    for (cohort, rows) in &cohorts {
+        report_heel_off(cohort, rows);
+        all.extend(rows.iter().copied());
+    }
+    report_heel_off("all", &all);
+}
+
+fn report_heel_off(cohort: &str, rows: &[(f64, f64, f64)]) {
+    let after = rows.iter().filter(|r| r.0 > 0.0).count();
+    let x: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    let g: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    println!(
+        "| {cohort} | {} | {:.0} % | {:+.0} | {:.2} | {} | {} |",
+        rows.len(),
+        100.0 * after as f64 / rows.len().max(1) as f64,
+        1000.0 * median(x.iter().copied()),
+        median(rows.iter().map(|r| r.2)),
+        fmt_r(pearson(&x, &g)),
+        fmt_r(pearson(&x, &rows.iter().map(|r| r.2).collect::<Vec<_>>()))
+    );
+}
+
+/// How much of the legs' error is between person-legs and how much
+/// between the trials of one person-leg: the SD of the person-leg means
+/// and the pooled SD within them, percentage points.
+fn variance_components(title: &str, rows: &[LegRow]) {
+    let mut groups: std::collections::BTreeMap<&str, Vec<f64>> = Default::default();
+    for r in rows {
+        groups.entry(&r.person_leg).or_default().push(r.error_pct);
+    }
+    let means: Vec<f64> = groups
+        .values()
+        .map(|v| v.iter().sum::<f64>() / v.len() as f64)
+        .collect();
+    let grand = means.iter().sum::<f64>() / means.len() as f64;
+    let between =
+        (means.iter().map(|m| (m - grand).powi(2)).sum::<f64>() / (means.len() - 1) as f64).sqrt();
+    let (mut ss, mut dof) = (0.0, 0usize);
+    for v in groups.values() {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        ss += v.iter().map(|x| (x - m).powi(2)).sum::<f64>();
+        dof += v.len() - 1;
+    }
+    println!(
+        "\n{title}: {} person-legs, {} trial-legs; SD of person-leg mean errors {between:.1} points, \
+         pooled SD within a person-leg {:.1} points",
+        groups.len(),
+        rows.len(),
+        (ss / dof as f64).sqrt()
+    );
+}
+
 fn main() {
     let treadmill = treadmill_rows();
     report(
@@ -435,4 +610,7 @@ fn main() {
         "10 m walks: distance error against 10 m, default pipeline, L = 0.25 m",
         &ten,
     );
+    variance_components("treadmill", &treadmill);
+    variance_components("10 m walks", &ten);
+    marpino_heel_off();
 }
