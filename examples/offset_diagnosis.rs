@@ -597,6 +597,57 @@ fn variance_components(title: &str, rows: &[LegRow]) {
     );
 }
 
+/// The ankle gain where the truth is known: simulated error-free walks
+/// with the ankle rolling forward through foot flat (`stance_roll_m`), and
+/// with a still ankle analysed at a wrong sensor-to-ankle distance.
+fn simulator_check() {
+    use shankgait::simulator::{simulate, SimulationConfig};
+    println!("\n### Simulator: the ankle gain against known causes (error-free, symmetric)\n");
+    println!("| speed m/s | ankle roll per stance | L true / analysed (m) | speed error % | ankle gain forward m/s | −100·gain/speed % |\n|---|---|---|---|---|---|");
+    for speed in [0.4, 1.2, 1.6] {
+        for (roll, l) in [
+            (0.0, 0.25),
+            (0.01, 0.25),
+            (0.02, 0.25),
+            (0.0, 0.20),
+            (0.0, 0.30),
+        ] {
+            let config = SimulationConfig {
+                stance_roll_m: roll,
+                ..SimulationConfig::ideal(speed)
+            };
+            let simulation = simulate(&config).expect("simulates");
+            let Some(analysed) = analyse_leg(simulation.recording(Leg::Left), l) else {
+                continue;
+            };
+            let truth: Vec<(f64, f64)> = simulation
+                .truth
+                .left
+                .steady_strides()
+                .map(|t| (t.start_s, t.speed_mps))
+                .collect();
+            let (mut errors, mut gains, mut predicted) = (Vec::new(), Vec::new(), Vec::new());
+            for s in &analysed.strides {
+                let Some(&(_, v)) = truth.iter().find(|(t, _)| (t - s.start_s).abs() < 0.05) else {
+                    continue;
+                };
+                errors.push(100.0 * (s.speed_mps / v - 1.0));
+                if let Some(g) = s.ankle_gain_mps {
+                    gains.push(g[0]);
+                    predicted.push(-100.0 * g[0] / s.speed_mps);
+                }
+            }
+            println!(
+                "| {speed:.1} | {:.0} cm | 0.25 / {l:.2} | {:+.1} | {:+.3} | {:+.1} |",
+                100.0 * roll,
+                median(errors),
+                median(gains),
+                median(predicted)
+            );
+        }
+    }
+}
+
 fn main() {
     let treadmill = treadmill_rows();
     report(
@@ -613,4 +664,5 @@ fn main() {
     variance_components("treadmill", &treadmill);
     variance_components("10 m walks", &ten);
     marpino_heel_off();
+    simulator_check();
 }
