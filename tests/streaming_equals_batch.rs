@@ -23,7 +23,24 @@ fn stream(
     max_chunk: usize,
     seed: u64,
 ) -> (Vec<FinishedStride>, AnalysisOptions) {
-    let mut live = StreamingAnalyzer::new(AnalysisOptions::default(), streaming).unwrap();
+    stream_with(
+        AnalysisOptions::default(),
+        recordings,
+        streaming,
+        max_chunk,
+        seed,
+    )
+}
+
+/// [`stream`] with analysis options.
+fn stream_with(
+    options: AnalysisOptions,
+    recordings: &[(Leg, Vec<ImuSample>)],
+    streaming: StreamingOptions,
+    max_chunk: usize,
+    seed: u64,
+) -> (Vec<FinishedStride>, AnalysisOptions) {
+    let mut live = StreamingAnalyzer::new(options, streaming).unwrap();
     let mut rng = StdRng::seed_from_u64(seed);
     let mut next = vec![0usize; recordings.len()];
     let mut strides = Vec::new();
@@ -737,4 +754,48 @@ fn real_treadmill_recordings_streamed_match_batch() {
          provisional {early_median:.2} s (worst {early_worst:.2} s), {early_equal} of {early} \
          equal to batch"
     );
+}
+
+#[test]
+fn three_d_strides_streamed_equal_batch() {
+    // The 3-D strides (`three_d_strides`) take two more filtered channels
+    // through the same windows; the live estimator must still give batch's
+    // final strides, and the option must change them.
+    let legs = recordings(&realistic_walk(1, 20), None);
+    let samples: Vec<(Leg, Vec<ImuSample>)> = legs
+        .iter()
+        .map(|(leg, recording)| (*leg, ImuSample::from_recording(recording)))
+        .collect();
+    let named: Vec<(Leg, String, ImuRecording)> = legs
+        .iter()
+        .map(|(leg, recording)| (*leg, leg.to_string(), recording.clone()))
+        .collect();
+    let options = AnalysisOptions {
+        three_d_strides: true,
+        ..AnalysisOptions::default()
+    };
+    let (streamed, batch_options) =
+        stream_with(options, &samples, StreamingOptions::default(), 40, 11);
+    assert!(batch_options.three_d_strides);
+    let batch = analyze_recordings(&named, &batch_options, &mut |_| {}).unwrap();
+    let sagittal = analyze_recordings(
+        &named,
+        &AnalysisOptions {
+            three_d_strides: false,
+            ..batch_options.clone()
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    for (leg, _) in &legs {
+        let theirs = &batch.result.legs.get(*leg).unwrap().strides;
+        assert_same(*leg, &finals_of(&streamed, *leg), theirs);
+        let plane = &sagittal.result.legs.get(*leg).unwrap().strides;
+        let changed = theirs
+            .iter()
+            .zip(plane)
+            .filter(|(a, b)| a.speed_mps.is_some() && a.speed_mps != b.speed_mps)
+            .count();
+        assert!(changed > 0, "{leg}: the 3-D option changed no stride");
+    }
 }
