@@ -603,7 +603,7 @@ fn variance_components(title: &str, rows: &[LegRow]) {
 fn simulator_check() {
     use shankgait::simulator::{simulate, SimulationConfig};
     println!("\n### Simulator: the ankle gain against known causes (error-free, symmetric)\n");
-    println!("| speed m/s | ankle roll per stance | L true / analysed (m) | speed error % | ankle gain forward m/s | −100·gain/speed % |\n|---|---|---|---|---|---|");
+    println!("| speed m/s | ankle roll per stance | L true / analysed (m) | speed error % | ankle gain forward m/s | −100·gain/speed % | \\|ω\\| at SV rad/s | L·\\|ω_SV\\|/v |\n|---|---|---|---|---|---|---|---|");
     for speed in [0.4, 1.2, 1.6] {
         for (roll, l) in [
             (0.0, 0.25),
@@ -638,11 +638,13 @@ fn simulator_check() {
                 }
             }
             println!(
-                "| {speed:.1} | {:.0} cm | 0.25 / {l:.2} | {:+.1} | {:+.3} | {:+.1} |",
+                "| {speed:.1} | {:.0} cm | 0.25 / {l:.2} | {:+.1} | {:+.3} | {:+.1} | {:.2} | {:.2} |",
                 100.0 * roll,
                 median(errors),
                 median(gains),
-                median(predicted)
+                median(predicted),
+                median(analysed.strides.iter().map(|s| s.omega_sv_rps)),
+                median(analysed.strides.iter().map(|s| s.pendulum_share))
             );
         }
     }
