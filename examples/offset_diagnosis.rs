@@ -26,8 +26,12 @@ use shankgait::stride::DEFAULT_SENSOR_TO_ANKLE_M;
 use shankgait::Leg;
 use strides::{analyse_leg, median, mounting_angles, pearson, LegStrides, Stride};
 
+/// How a stride gives a feature.
+type StrideFeature = fn(&Stride) -> Option<f64>;
 /// A feature: its name and how a stride gives it.
-type Feature = (&'static str, fn(&Stride) -> Option<f64>);
+type Feature = (&'static str, StrideFeature);
+/// How a leg gives a value.
+type LegValue = Box<dyn Fn(&LegRow) -> f64>;
 
 fn features() -> Vec<Feature> {
     vec![
@@ -316,7 +320,7 @@ fn report(title: &str, rows: &[LegRow]) {
         }
     );
     println!("|---|---|---|{}", if with_truth { "---|---|" } else { "" });
-    let mut columns: Vec<(String, Box<dyn Fn(&LegRow) -> f64>)> = vec![
+    let mut columns: Vec<(String, LegValue)> = vec![
         (
             "mounting: shank-axis tilt (deg)".into(),
             Box::new(|r| mounting_features(r)[0]),
@@ -333,12 +337,12 @@ fn report(title: &str, rows: &[LegRow]) {
     for (name, f) in names.iter().copied() {
         columns.push((name.to_string(), Box::new(move |r| leg_feature(r, f))));
     }
-    let stride_level: Vec<Option<fn(&Stride) -> Option<f64>>> = (0..3)
+    let stride_level: Vec<Option<StrideFeature>> = (0..3)
         .map(|_| None)
         .chain(names.iter().map(|(_, f)| Some(*f)))
         .collect();
     for ((name, value), stride_f) in columns.iter().zip(stride_level) {
-        let x: Vec<f64> = rows.iter().map(|r| value(r)).collect();
+        let x: Vec<f64> = rows.iter().map(value).collect();
         let per_leg = pearson(&x, &errors);
         let per_person = pearson(&per_person_leg(rows, |r| value(r)), &person_errors);
         print!("| {name} | {} | {} |", fmt_r(per_leg), fmt_r(per_person));

@@ -68,8 +68,9 @@ pub struct StrideOptions {
     /// Integrates each stride in 3-D ([`crate::stride3d`]) where the
     /// off-plane channels are known, instead of in the sagittal plane. Off
     /// by default (`docs/accuracy.md`, "3-D strides": it recovers the
-    /// simulator's out-of-plane motion but reads the real treadmill strides
-    /// only 0.5–1 % faster). Read by the stride measurement, not by
+    /// simulator's out-of-plane motion and turns, but changes the real
+    /// treadmill strides by −0.3 … +1.2 % at speed and worsens their SLR).
+    /// Read by the stride measurement, not by
     /// [`estimate_stride`], which is the sagittal method.
     pub three_d: bool,
 }

@@ -44,9 +44,11 @@
 //!
 //! Measured (`examples/stride3d_report.rs`): on the simulator's
 //! out-of-plane shank motion alone the sagittal estimate loses 0.14 %
-//! (4.2 % with the motion exaggerated) and this one 0.02 %; on the
-//! treadmill recordings it reads 0.5–1 % faster, which is not what
-//! separates people (`docs/accuracy.md`).
+//! (4.2 % with the motion exaggerated) and this one 0.02 %; turning
+//! strides of simulated free-living days are 0.9–1.7 % off instead of
+//! 2.5–6.7 %; on the treadmill recordings it reads −0.3 … +1.2 % faster
+//! at 1.2–1.6 m/s (up to +4 % at 0.4 m/s), which is not what separates
+//! people, and moves four trials' SLR out of ±0.03 (`docs/accuracy.md`).
 
 use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3};
 

@@ -234,7 +234,7 @@ pub fn analyse_leg(imu: &ImuRecording, l_m: f64) -> Option<LegStrides> {
         }
         // Residual ankle acceleration at the closing SV (θ = 0 there).
         let half = (0.05 * fs).round() as usize;
-        if e.end + half + 1 < w[2].len() && e.end >= half + 1 {
+        if e.end + half + 1 < w[2].len() && e.end > half {
             let mut sum = [0.0, 0.0];
             for k in e.end - half..=e.end + half {
                 let th = theta_at(&w[2], e.end, k, dt, bias);
