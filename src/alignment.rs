@@ -192,6 +192,23 @@ pub enum GravitySource {
     Manual,
 }
 
+/// A mounting against the sensor's own axes ([`Mounting::axes`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MountingAxes {
+    /// The sensor axis (0 = x, 1 = y, 2 = z) nearest the shank axis, and
+    /// its sign.
+    pub up_axis: usize,
+    pub up_sign: f64,
+    /// The angle between the shank axis and that sensor axis, degrees.
+    pub tilt_deg: f64,
+    /// The remaining sensor axis nearest the sagittal axis, and its sign.
+    pub sagittal_axis: usize,
+    pub sagittal_sign: f64,
+    /// The turn about the shank between the sagittal axis and that sensor
+    /// axis, degrees.
+    pub turn_deg: f64,
+}
+
 /// How the sensor sits on the shank: the shank frame's unit vectors in
 /// sensor axes (conventions §1), and how they were found.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -309,6 +326,37 @@ impl Mounting {
         }
     }
 
+    /// The mounting against the sensor's own axes: the sensor axis nearest
+    /// the shank axis and the tilt between them, and the remaining axis
+    /// nearest the sagittal axis with the turn about the shank between them
+    /// (what [`Mounting::describe`] says).
+    pub fn axes(&self) -> MountingAxes {
+        let n = Vector3::from(self.normal);
+        let z = Vector3::from(self.sagittal);
+        let (up_axis, up_sign) = nearest_axis(&n, None);
+        let tilt_deg = n[up_axis].abs().clamp(0.0, 1.0).acos().to_degrees();
+        let (sagittal_axis, sagittal_sign) = nearest_axis(&z, Some(up_axis));
+        // The turn about the shank is the angle between z and the named
+        // sensor axis once both are seen along the shank (projected on the
+        // plane perpendicular to n), so it does not mix with the tilt.
+        let mut named = Vector3::zeros();
+        named[sagittal_axis] = sagittal_sign;
+        let in_plane = named - n * named.dot(&n);
+        let turn_deg = if in_plane.norm() > 0.0 {
+            in_plane.angle(&z).to_degrees()
+        } else {
+            90.0
+        };
+        MountingAxes {
+            up_axis,
+            up_sign,
+            tilt_deg,
+            sagittal_axis,
+            sagittal_sign,
+            turn_deg,
+        }
+    }
+
     /// A one-line account of the mounting for reports, e.g.
     /// `shank axis ≈ +x (tilted 4°), sagittal axis ≈ +y, turned 19° about the
     /// shank; up from 23 mid-stance instants; 78 % of gyro energy sagittal`.
@@ -319,22 +367,14 @@ impl Mounting {
     /// assert_eq!(m.describe(), "shank axis ≈ +x (tilted 0°), sagittal axis ≈ -z, turned 0° about the shank; given by hand");
     /// ```
     pub fn describe(&self) -> String {
-        let n = Vector3::from(self.normal);
-        let z = Vector3::from(self.sagittal);
-        let (up_axis, up_sign) = nearest_axis(&n, None);
-        let tilt_deg = n[up_axis].abs().clamp(0.0, 1.0).acos().to_degrees();
-        let (sag_axis, sag_sign) = nearest_axis(&z, Some(up_axis));
-        // The turn about the shank is the angle between z and the named
-        // sensor axis once both are seen along the shank (projected on the
-        // plane perpendicular to n), so it does not mix with the tilt.
-        let mut named = Vector3::zeros();
-        named[sag_axis] = sag_sign;
-        let in_plane = named - n * named.dot(&n);
-        let turn_deg = if in_plane.norm() > 0.0 {
-            in_plane.angle(&z).to_degrees()
-        } else {
-            90.0
-        };
+        let MountingAxes {
+            up_axis,
+            up_sign,
+            tilt_deg,
+            sagittal_axis: sag_axis,
+            sagittal_sign: sag_sign,
+            turn_deg,
+        } = self.axes();
         let source = match &self.gravity_source {
             GravitySource::QuietStanding { start_s, end_s } => {
                 format!("up from quiet standing {start_s:.1}–{end_s:.1} s")

@@ -50,8 +50,11 @@ pub(crate) fn stride_options(leg: Leg, options: &AnalysisOptions) -> StrideOptio
 }
 
 /// The signals the per-stride integration works on: `raw` low-passed at
-/// the integration cut-off (thesis 5.2.3), or as is without one.
-pub(crate) fn integration_signals(
+/// the integration cut-offs of `options.filters` (thesis 5.2.3), or as is
+/// without one; the 3-D channels too when `options.three_d_strides`. What
+/// every analysis hands [`crate::stride`] and [`crate::stride3d`], public
+/// so that a diagnosis can measure its own features on the same samples.
+pub fn integration_signals(
     raw: &SagittalSignals,
     options: &AnalysisOptions,
 ) -> Result<SagittalSignals> {

@@ -166,12 +166,8 @@ impl AnalysisOptions {
         self.activity.validate()?;
         self.bouts.validate()?;
         self.wear.validate()?;
-        if self.three_d_strides && !crate::stride3d::supports(self.model, self.bias) {
-            return Err(Error::Option(format!(
-                "3-D strides have no form of {} with the {} bias (use cabgcs, cabscs or \
-                 cabscs-sm-numeric with the shank-axis bias)",
-                self.model, self.bias
-            )));
+        if self.three_d_strides {
+            crate::stride3d::check_supported(self.model, self.bias)?;
         }
         for leg in Leg::BOTH {
             let l = *self.sensor_to_ankle_m.get(leg);

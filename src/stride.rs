@@ -121,7 +121,7 @@ pub struct StrideEstimate {
 /// non-finite samples, non-positive `dt_s` or sensor-to-ankle distance, a
 /// fit the stride does not determine, and strides without forward motion.
 pub fn estimate_stride(signals: &StrideSignals, options: &StrideOptions) -> Result<StrideEstimate> {
-    let gyro_bias_rps = stride_gyro_bias_rps(signals, options);
+    let gyro_bias_rps = gyro_bias_rps(signals, options);
     let references = pendulum_references(signals, options.sensor_to_ankle_m, gyro_bias_rps)?;
     estimate_with(signals, options, &references, gyro_bias_rps)
 }
@@ -177,7 +177,7 @@ fn estimate_with(
 /// errors as [`estimate_stride`] except the forward-motion check.
 pub fn velocity_profile(signals: &StrideSignals, options: &StrideOptions) -> Result<Vec<[f64; 2]>> {
     let mut running = Vec::with_capacity(signals.omega_rps.len());
-    let gyro_bias_rps = stride_gyro_bias_rps(signals, options);
+    let gyro_bias_rps = gyro_bias_rps(signals, options);
     let references = pendulum_references(signals, options.sensor_to_ankle_m, gyro_bias_rps)?;
     let (_, compensation, _) = fit_stride(signals, options, &references, gyro_bias_rps, |at| {
         running.push(*at)
@@ -203,15 +203,17 @@ fn fit_stride(
     options: &StrideOptions,
     references: &ReferenceVelocities,
     gyro_bias_rps: f64,
-    visit: impl FnMut(&RunningIntegrals),
+    mut visit: impl FnMut(&RunningIntegrals),
 ) -> Result<(StrideIntegrals, Compensation, ModelFit)> {
     validate(signals, options)?;
-    let integrals = integrate(signals, gyro_bias_rps, visit);
+    let integrals = integrate(signals, gyro_bias_rps, |_, at| visit(at));
     let (compensation, fit) = fit(options.model, options.bias, &integrals.end, references)?;
     Ok((integrals, compensation, fit))
 }
 
-fn validate(signals: &StrideSignals, options: &StrideOptions) -> Result<()> {
+/// The checks of [`estimate_stride`] on the interval, the distance and the
+/// channels (also those of the sagittal channels of a 3-D stride).
+pub(crate) fn validate(signals: &StrideSignals, options: &StrideOptions) -> Result<()> {
     let dt = signals.dt_s;
     if !(dt.is_finite() && dt > 0.0) {
         return Err(Error::Option(format!(
@@ -256,9 +258,28 @@ fn integrand(theta_rad: f64, acc_t_mps2: f64, acc_n_mps2: f64) -> RunningIntegra
     }
 }
 
-/// The constant gyro bias, rad/s, that makes a stride's trapezoidal shank
-/// angle end where it started, when `options` ask to remove it; else 0.
-fn stride_gyro_bias_rps(signals: &StrideSignals, options: &StrideOptions) -> f64 {
+/// The shank angle θ at every sample of `signals`, rad, as
+/// [`estimate_stride`] integrates it: trapezoidal from θ = 0 at the first
+/// sample, of ω − `gyro_bias_rps` (a stride's [`gyro_bias_rps`] makes it end
+/// at 0 too). Over the shortest channel.
+///
+/// ```
+/// use shankgait::stride::{angle_profile_rad, StrideSignals};
+/// let (omega, acc) = (vec![1.0, 1.0, 3.0], vec![0.0; 3]);
+/// let signals = StrideSignals { dt_s: 0.5, omega_rps: &omega, acc_t_mps2: &acc, acc_n_mps2: &acc };
+/// assert_eq!(angle_profile_rad(&signals, 1.0), vec![0.0, 0.0, 0.5]);
+/// ```
+pub fn angle_profile_rad(signals: &StrideSignals, gyro_bias_rps: f64) -> Vec<f64> {
+    let mut angles = Vec::with_capacity(signals.omega_rps.len());
+    integrate(signals, gyro_bias_rps, |theta, _| angles.push(theta));
+    angles
+}
+
+/// The constant gyro bias, rad/s, that [`estimate_stride`] removes from a
+/// stride ([`StrideOptions::remove_angle_drift`]): the one that makes its
+/// trapezoidal shank angle end where it started; 0 when `options` leave
+/// the drift alone.
+pub fn gyro_bias_rps(signals: &StrideSignals, options: &StrideOptions) -> f64 {
     let omega = signals.omega_rps;
     let steps = omega.len().saturating_sub(1);
     if !options.remove_angle_drift || steps == 0 {
@@ -270,11 +291,11 @@ fn stride_gyro_bias_rps(signals: &StrideSignals, options: &StrideOptions) -> f64
 
 /// One trapezoidal pass: θ from ω − `gyro_bias_rps`, then the running
 /// integrals and their areas (over the shortest channel; [`validate`] makes
-/// them equal).
+/// them equal), showing `visit` θ and the running integrals at every sample.
 fn integrate(
     signals: &StrideSignals,
     gyro_bias_rps: f64,
-    mut visit: impl FnMut(&RunningIntegrals),
+    mut visit: impl FnMut(f64, &RunningIntegrals),
 ) -> StrideIntegrals {
     let half_dt = 0.5 * signals.dt_s;
     let samples = signals
@@ -299,7 +320,7 @@ fn integrate(
                 current
             }
         };
-        visit(&running);
+        visit(theta, &running);
         previous = Some((omega, current));
     }
     StrideIntegrals { end: running, area }

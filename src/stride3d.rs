@@ -40,14 +40,16 @@
 //!   horizontal magnitude. The direction of progression is the stride's
 //!   own horizontal displacement, so a turning stride's chord needs no
 //!   separate factor ([`crate::activity::chord_factors`] is for the
-//!   sagittal estimate).
+//!   sagittal estimate). [`integrate_stride_3d`] gives beside it the 3-D
+//!   mean velocity, the yaw of the progression from the shank's plane and
+//!   the shank's tilt at the end, for diagnosis.
 //!
 //! Measured (`examples/stride3d_report.rs`): on the simulator's
 //! out-of-plane shank motion alone the sagittal estimate loses 0.14 %
 //! (4.2 % with the motion exaggerated) and this one 0.02 %; turning
 //! strides of simulated free-living days are 0.9–1.7 % off instead of
 //! 2.5–6.7 %; on the treadmill recordings it reads −0.3 … +1.2 % faster
-//! at 1.2–1.6 m/s (up to +4 % at 0.4 m/s), which is not what separates
+//! at 1.2–1.6 m/s (+2 … +7 % at 0.4 m/s), which is not what separates
 //! people, and moves four trials' SLR out of ±0.03 (`docs/accuracy.md`).
 
 use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3};
@@ -77,9 +79,42 @@ pub fn supports(model: ErrorModel, bias: BiasHypothesis) -> bool {
     }
 }
 
+/// [`supports`] as an option error naming the models that have a 3-D form.
+pub(crate) fn check_supported(model: ErrorModel, bias: BiasHypothesis) -> Result<()> {
+    if supports(model, bias) {
+        return Ok(());
+    }
+    Err(Error::Option(format!(
+        "3-D strides have no form of {model} with the {bias} bias (use cabgcs, cabscs or \
+         cabscs-sm-numeric with the shank-axis bias)"
+    )))
+}
+
+/// One stride integrated in 3-D: the estimate, and what only the 3-D
+/// integration knows about it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stride3d {
+    /// The stride's numbers, as [`estimate_stride_3d`] reports them.
+    pub estimate: StrideEstimate,
+    /// The mean velocity v̄ in the world frame of the module documentation
+    /// (the shank frame at the opening shank-vertical instant: x forward,
+    /// y up, z to the right), m/s.
+    pub mean_velocity_mps: [f64; 3],
+    /// The direction of the stride's horizontal progression from the
+    /// shank's forward axis at the opening instant, rad, positive to the
+    /// right: what the sagittal projection cannot see.
+    pub yaw_rad: f64,
+    /// The angle between the shank axis and the vertical at the closing
+    /// instant after the orientation integration, rad: 0 (to the solver's
+    /// tolerance) with the angle drift removed, the gyro's tilt error
+    /// without.
+    pub end_tilt_rad: f64,
+}
+
 /// Estimates one stride in 3-D (module documentation) under
 /// `options.model` (one that [`supports`] accepts), with sensor-to-ankle
-/// distance `options.sensor_to_ankle_m`.
+/// distance `options.sensor_to_ankle_m`: [`integrate_stride_3d`]'s
+/// estimate.
 ///
 /// ```
 /// use shankgait::stride::{StrideOptions, StrideSignals};
@@ -95,15 +130,24 @@ pub fn supports(model: ErrorModel, bias: BiasHypothesis) -> bool {
 /// assert!(estimate_stride_3d(&signals, &StrideOptions::default()).is_err());
 /// ```
 ///
+/// Errors as [`integrate_stride_3d`].
+pub fn estimate_stride_3d(
+    signals: &Stride3dSignals,
+    options: &StrideOptions,
+) -> Result<StrideEstimate> {
+    integrate_stride_3d(signals, options).map(|stride| stride.estimate)
+}
+
+/// Integrates one stride in 3-D (module documentation) under
+/// `options.model`: the estimate with the 3-D mean velocity, the yaw of the
+/// progression and the end tilt.
+///
 /// Errors for fewer than 3 samples, channels of different lengths,
 /// non-finite samples, a non-positive interval or distance, a model
 /// without a 3-D form, a stride whose end tilt or fit cannot be solved (or
 /// needs a misalignment beyond [`MAX_MISALIGNMENT_RAD`]), and strides
 /// without forward motion.
-pub fn estimate_stride_3d(
-    signals: &Stride3dSignals,
-    options: &StrideOptions,
-) -> Result<StrideEstimate> {
+pub fn integrate_stride_3d(signals: &Stride3dSignals, options: &StrideOptions) -> Result<Stride3d> {
     let (w_b, f_b, dt) = validate(signals, options)?;
     let l = options.sensor_to_ankle_m;
     let n = w_b.len();
@@ -217,51 +261,36 @@ pub fn estimate_stride_3d(
         )));
     }
     let speed = horizontal.hypot(up_velocity);
-    Ok(StrideEstimate {
-        duration_s: t,
-        mean_velocity_mps: [horizontal, up_velocity],
-        speed_mps: speed,
-        stride_length_m: speed * t,
-        incline_pct: 100.0 * up_velocity / horizontal,
-        fit,
+    Ok(Stride3d {
+        estimate: StrideEstimate {
+            duration_s: t,
+            mean_velocity_mps: [horizontal, up_velocity],
+            speed_mps: speed,
+            stride_length_m: speed * t,
+            incline_pct: 100.0 * up_velocity / horizontal,
+            fit,
+        },
+        mean_velocity_mps: mean.into(),
+        yaw_rad: mean[2].atan2(mean[0]),
+        end_tilt_rad: (c * up).angle(&up),
     })
 }
 
 /// The body rates and specific forces in the shank frame (t, n, z), and
-/// the sampling interval, after the checks of [`estimate_stride_3d`].
+/// the sampling interval, after the checks of [`integrate_stride_3d`]
+/// (those of the sagittal stride, then the 3-D ones).
 type BodySamples = (Vec<Vector3<f64>>, Vec<Vector3<f64>>, f64);
 
 fn validate(signals: &Stride3dSignals, options: &StrideOptions) -> Result<BodySamples> {
     let s = &signals.sagittal;
-    let dt = s.dt_s;
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(Error::Option(format!(
-            "the sampling interval must be a positive number of seconds, got {dt}"
-        )));
-    }
-    let l = options.sensor_to_ankle_m;
-    if !(l.is_finite() && l > 0.0) {
-        return Err(Error::Option(format!(
-            "the sensor-to-ankle distance must be a positive number of metres, got {l}"
-        )));
-    }
-    if !supports(options.model, options.bias) {
-        return Err(Error::Option(format!(
-            "3-D strides have no form of {} with the {} bias (use cabgcs, cabscs or \
-             cabscs-sm-numeric with the shank-axis bias)",
-            options.model, options.bias
-        )));
-    }
+    crate::stride::validate(s, options)?;
+    check_supported(options.model, options.bias)?;
     let n = s.omega_rps.len();
-    let lengths = [
-        s.acc_t_mps2.len(),
-        s.acc_n_mps2.len(),
-        signals.off_plane_rps.len(),
-        signals.acc_z_mps2.len(),
-    ];
+    let lengths = [signals.off_plane_rps.len(), signals.acc_z_mps2.len()];
     if lengths.iter().any(|&m| m != n) {
         return Err(rejected(format!(
-            "the stride's channels differ in length (ω has {n} samples, the others {lengths:?})"
+            "the stride's channels differ in length (ω has {n} samples, the off-plane \
+             rates and a_z {lengths:?})"
         )));
     }
     if n < 3 {
@@ -284,7 +313,7 @@ fn validate(signals: &Stride3dSignals, options: &StrideOptions) -> Result<BodySa
             "sample {k} of the stride is not a finite number"
         )));
     }
-    Ok((w_b, f_b, dt))
+    Ok((w_b, f_b, s.dt_s))
 }
 
 /// The orientation at the end (body → world, the world being the body
@@ -358,8 +387,9 @@ mod tests {
 
     /// The first steady strides of an ideal simulated walk at 100 Hz,
     /// projected with the simulator's own mounting: (3-D, sagittal, true)
-    /// speeds of each.
-    fn speeds(errors: SensorErrors, model: ErrorModel) -> Vec<(f64, f64, f64)> {
+    /// speeds of each, with the 3-D stride's yaw (rad). Every stride ends
+    /// with the shank vertical again.
+    fn speeds(errors: SensorErrors, model: ErrorModel) -> Vec<(f64, f64, f64, f64)> {
         let mut config = SimulationConfig::ideal(1.2);
         config.errors = errors;
         config.midstance_offset_s = 0.0;
@@ -393,10 +423,13 @@ mod tests {
                     off_plane_rps: &signals.off_plane_rps[r.clone()],
                     acc_z_mps2: &signals.acc_z_mps2[r],
                 };
+                let stride_3d = integrate_stride_3d(&three_d, &options).unwrap();
+                assert!(stride_3d.end_tilt_rad < 1e-6, "{}", stride_3d.end_tilt_rad);
                 (
-                    estimate_stride_3d(&three_d, &options).unwrap().speed_mps,
+                    stride_3d.estimate.speed_mps,
                     estimate_stride(&sagittal, &options).unwrap().speed_mps,
                     stride.speed_mps,
+                    stride_3d.yaw_rad,
                 )
             })
             .collect()
@@ -409,11 +442,12 @@ mod tests {
             ErrorModel::Cabscs,
             ErrorModel::CabscsSmNumeric,
         ] {
-            for (three_d, sagittal, _) in speeds(SensorErrors::none(), model) {
+            for (three_d, sagittal, _, yaw) in speeds(SensorErrors::none(), model) {
                 assert!(
                     (three_d / sagittal - 1.0).abs() < 1e-9,
                     "{model}: 3-D {three_d}, sagittal {sagittal}"
                 );
+                assert!(yaw.abs() < 1e-9, "{model}: yaw {yaw}");
             }
         }
     }
@@ -434,7 +468,7 @@ mod tests {
             ErrorModel::Cabscs,
             ErrorModel::CabscsSmNumeric,
         ] {
-            for (three_d, sagittal, truth) in speeds(errors, model) {
+            for (three_d, sagittal, truth, _) in speeds(errors, model) {
                 assert!(
                     (three_d / truth - 1.0).abs() < 2e-3,
                     "{model}: 3-D {three_d} vs {truth}"

@@ -1,33 +1,36 @@
 //! Per-stride measurements shared by the diagnosis examples
 //! (`offset_diagnosis`, `stride3d_report`): one leg's recording is taken
 //! through the library's public steps (uniform grid, automatic mounting,
-//! sagittal projection, stride detection, 10 Hz integration filters, the
-//! per-stride estimate) and each measured stride gets
+//! projection, stride detection, the pipeline's integration signals
+//! `measure::integration_signals`, the per-stride estimate of
+//! `shankgait::stride` and its 3-D form `shankgait::stride3d`) and each
+//! measured stride gets
 //!
 //! - its sagittal estimate under the default model and under `cabgcs` /
-//!   `cabscs` (the models the 3-D integration below can be compared with);
+//!   `cabscs` (the models the 3-D integration can be compared with);
 //! - physically motivated features of the leg's signals (mounting, stance
 //!   shape, ankle motion at mid-stance, out-of-plane motion, timing);
-//! - a 3-D estimate: the stride integrated with the full orientation from
-//!   the gyroscope instead of the sagittal angle alone.
+//! - its 3-D estimate under each model `stride3d` has a form of, with the
+//!   yaw of its progression and the shank's end tilt.
 //!
 //! The pipeline's own stride results are not used, so that the features
 //! and the estimates come from exactly the same samples; the examples
 //! check that the trial means agree with the pipeline's.
 #![allow(dead_code)]
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
 use shankgait::alignment::{find_mounting, AlignmentOptions, Mounting};
 use shankgait::error_models::ErrorModel;
 use shankgait::events::{detect_strides, EventParams, StrideEvents};
-use shankgait::filter::ZeroPhaseLowPass;
+use shankgait::measure::integration_signals;
+use shankgait::pipeline::AnalysisOptions;
 use shankgait::resample::{to_uniform, GapPolicy};
-use shankgait::stride::{estimate_stride, velocity_profile, StrideOptions, StrideSignals};
+use shankgait::stats;
+use shankgait::stride::{
+    angle_profile_rad, estimate_stride, gyro_bias_rps, velocity_profile, StrideOptions,
+    StrideSignals,
+};
+use shankgait::stride3d::{integrate_stride_3d, Stride3dSignals};
 use shankgait::{ImuRecording, GRAVITY_MPS2};
-
-/// Integration low-pass cut-off, Hz (the pipeline's default,
-/// `FilterSettings`).
-pub const INTEGRATION_HZ: f64 = 10.0;
 
 /// One measured stride.
 #[derive(Debug, Clone, Default)]
@@ -40,19 +43,18 @@ pub struct Stride {
     /// Sagittal estimates under cabgcs and cabscs, m/s.
     pub speed_cabgcs_mps: Option<f64>,
     pub speed_cabscs_mps: Option<f64>,
-    /// 3-D estimates (|mean velocity|) under the 3-D analogues of cabgcs
-    /// and cabscs, m/s; with the forward (first) component of the mean
-    /// velocity in the shank frame at the starting shank-vertical instant.
+    /// 3-D estimates (`shankgait::stride3d`) under the 3-D forms of cabgcs
+    /// and cabscs, m/s.
     pub speed_3d_cabgcs_mps: Option<f64>,
     pub speed_3d_cabscs_mps: Option<f64>,
-    /// 3-D estimate under the default model's hypothesis (`Stride3d::mean_sm`).
+    /// 3-D estimate under the default model's hypothesis
+    /// (cabscs-sm-numeric with the shank-axis bias), m/s.
     pub speed_3d_sm_mps: Option<f64>,
-    /// Angle of the 3-D mean horizontal velocity from the shank's forward
-    /// axis at the stride's start, degrees (positive to the right).
+    /// Yaw of the 3-D progression (cabgcs) from the shank's forward axis at
+    /// the stride's start, degrees (positive to the right).
     pub yaw_3d_deg: Option<f64>,
     /// Tilt of the shank axis from the vertical at the stride's end after
-    /// the 3-D orientation integration, degrees (0 when the gyro is exact
-    /// and the posture repeats).
+    /// the 3-D orientation integration (cabgcs), degrees.
     pub end_tilt_3d_deg: Option<f64>,
     /// Stance share of the stride, %.
     pub stance_pct: f64,
@@ -100,31 +102,12 @@ pub struct LegStrides {
 /// axis, turn of the sagittal axis about the shank from the nearest
 /// remaining sensor axis), degrees — what `Mounting::describe` prints.
 pub fn mounting_angles(m: &Mounting) -> (f64, f64) {
-    let n = Vector3::from(m.normal);
-    let z = Vector3::from(m.sagittal);
-    let up_axis = (0..3)
-        .max_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()))
-        .unwrap();
-    let tilt = n[up_axis].abs().min(1.0).acos().to_degrees();
-    let sag_axis = (0..3)
-        .filter(|&a| a != up_axis)
-        .max_by(|&a, &b| z[a].abs().total_cmp(&z[b].abs()))
-        .unwrap();
-    let mut named = Vector3::zeros();
-    named[sag_axis] = z[sag_axis].signum();
-    let in_plane = named - n * named.dot(&n);
-    (tilt, in_plane.angle(&z).to_degrees())
-}
-
-fn low_pass(x: &[f64], fs: f64) -> Vec<f64> {
-    ZeroPhaseLowPass::new(INTEGRATION_HZ, fs)
-        .expect("filter")
-        .apply(x)
-        .expect("filtered")
+    let axes = m.axes();
+    (axes.tilt_deg, axes.turn_deg)
 }
 
 fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
+    stats::mean(x).unwrap_or(f64::NAN)
 }
 
 /// Analyses one leg's recording with sensor-to-ankle distance `l_m`.
@@ -136,22 +119,24 @@ pub fn analyse_leg(imu: &ImuRecording, l_m: f64) -> Option<LegStrides> {
     let events = detect_strides(&raw, &EventParams::default()).ok()?;
     let fs = uniform.sample_rate_hz;
     let dt = 1.0 / fs;
-    // The sensor's 3-D signals in the shank frame (t, n, z), filtered.
-    let axes = [mounting.tangential, mounting.normal, mounting.sagittal].map(Vector3::from);
-    let project = |v: &[f64; 3], scale: f64| {
-        let v = Vector3::from(*v) * scale;
-        [axes[0].dot(&v), axes[1].dot(&v), axes[2].dot(&v)]
+    // The signals the pipeline integrates, with the 3-D channels.
+    let pipeline = AnalysisOptions {
+        three_d_strides: true,
+        ..AnalysisOptions::default()
     };
-    let gyr: Vec<[f64; 3]> = uniform
-        .gyr_dps
+    let integration = integration_signals(&raw, &pipeline).ok()?;
+    let (about_t, about_n): (Vec<f64>, Vec<f64>) = integration
+        .off_plane_rps
         .iter()
-        .map(|g| project(g, 1f64.to_radians()))
-        .collect();
-    let acc: Vec<[f64; 3]> = uniform.acc_mps2.iter().map(|a| project(a, 1.0)).collect();
-    let column =
-        |x: &[[f64; 3]], i: usize| low_pass(&x.iter().map(|v| v[i]).collect::<Vec<_>>(), fs);
-    let w = [column(&gyr, 0), column(&gyr, 1), column(&gyr, 2)];
-    let f = [column(&acc, 0), column(&acc, 1), column(&acc, 2)];
+        .map(|r| (r[0], r[1]))
+        .unzip();
+    // Shank frame (t, n, z): rates about each axis, specific forces along them.
+    let w: [&[f64]; 3] = [&about_t, &about_n, &integration.omega_rps];
+    let f: [&[f64]; 3] = [
+        &integration.acc_t_mps2,
+        &integration.acc_n_mps2,
+        &integration.acc_z_mps2,
+    ];
     let measured: Vec<&StrideEvents> = events
         .iter()
         .filter(|e| e.rejection.is_none() && e.toe_off_s.is_some() && e.heel_strike_s.is_some())
@@ -204,11 +189,8 @@ pub fn analyse_leg(imu: &ImuRecording, l_m: f64) -> Option<LegStrides> {
         // velocity from the compensated profile.
         let omega = signals.omega_rps;
         let steps = omega.len() - 1;
-        let bias = 0.5 * omega.windows(2).map(|p| p[0] + p[1]).sum::<f64>() / steps as f64;
-        let mut theta = vec![0.0; omega.len()];
-        for k in 1..omega.len() {
-            theta[k] = theta[k - 1] + 0.5 * dt * (omega[k - 1] + omega[k] - 2.0 * bias);
-        }
+        let bias = gyro_bias_rps(&signals, &options);
+        let theta = angle_profile_rad(&signals, bias);
         if let Ok(profile) = velocity_profile(&signals, &options) {
             let ankle = |k: usize| {
                 let (s, c) = theta[k].sin_cos();
@@ -235,9 +217,20 @@ pub fn analyse_leg(imu: &ImuRecording, l_m: f64) -> Option<LegStrides> {
         // Residual ankle acceleration at the closing SV (θ = 0 there).
         let half = (0.05 * fs).round() as usize;
         if e.end + half + 1 < w[2].len() && e.end > half {
+            // θ around the closing SV with this stride's bias, 0 at SV.
+            let around = e.end - half..=e.end + half;
+            let angles = angle_profile_rad(
+                &StrideSignals {
+                    dt_s: dt,
+                    omega_rps: &w[2][around.clone()],
+                    acc_t_mps2: &f[0][around.clone()],
+                    acc_n_mps2: &f[1][around.clone()],
+                },
+                bias,
+            );
             let mut sum = [0.0, 0.0];
-            for k in e.end - half..=e.end + half {
-                let th = theta_at(&w[2], e.end, k, dt, bias);
+            for (k, angle) in around.zip(&angles) {
+                let th = angle - angles[half];
                 let alpha = (w[2][k + 1] - w[2][k - 1]) / (2.0 * dt);
                 let wk = w[2][k] - bias;
                 // shank-frame residual: f − g(sinθ, cosθ) − (−Lα, −Lω²)
@@ -271,216 +264,25 @@ pub fn analyse_leg(imu: &ImuRecording, l_m: f64) -> Option<LegStrides> {
         let m = mean(lat);
         stride.lateral_acc_rms_mps2 =
             (lat.iter().map(|v| (v - m).powi(2)).sum::<f64>() / lat.len() as f64).sqrt();
-        // 3-D.
-        let body_w: Vec<Vector3<f64>> = r
-            .clone()
-            .map(|k| Vector3::new(w[0][k], w[1][k], w[2][k]))
-            .collect();
-        let body_f: Vec<Vector3<f64>> = r
-            .clone()
-            .map(|k| Vector3::new(f[0][k], f[1][k], f[2][k]))
-            .collect();
-        if let Some(s3) = stride_3d(&body_w, &body_f, dt, l_m) {
-            stride.speed_3d_cabgcs_mps = Some(s3.mean_cabgcs.norm());
-            stride.speed_3d_cabscs_mps = s3.mean_cabscs.map(|v| v.norm());
-            stride.speed_3d_sm_mps = s3.mean_sm.map(|v| v.norm());
-            stride.yaw_3d_deg = Some(s3.mean_cabgcs[2].atan2(s3.mean_cabgcs[0]).to_degrees());
-            stride.end_tilt_3d_deg = Some(s3.end_tilt_deg);
-        }
+        // 3-D, under each model with a 3-D form.
+        let three_d = Stride3dSignals {
+            sagittal: signals,
+            off_plane_rps: &integration.off_plane_rps[r.clone()],
+            acc_z_mps2: &integration.acc_z_mps2[r],
+        };
+        let in_3d = |model| integrate_stride_3d(&three_d, &StrideOptions { model, ..options }).ok();
+        let cabgcs = in_3d(ErrorModel::Cabgcs);
+        stride.speed_3d_cabgcs_mps = cabgcs.map(|s| s.estimate.speed_mps);
+        stride.speed_3d_cabscs_mps = in_3d(ErrorModel::Cabscs).map(|s| s.estimate.speed_mps);
+        stride.speed_3d_sm_mps = in_3d(ErrorModel::CabscsSmNumeric).map(|s| s.estimate.speed_mps);
+        stride.yaw_3d_deg = cabgcs.map(|s| s.yaw_rad.to_degrees());
+        stride.end_tilt_3d_deg = cabgcs.map(|s| s.end_tilt_rad.to_degrees());
         strides.push(stride);
     }
     (!strides.is_empty()).then_some(LegStrides {
         mounting,
         strides,
         sample_rate_hz: fs,
-    })
-}
-
-/// θ at sample `k` from θ = 0 at sample `zero` (trapezoid, bias removed).
-fn theta_at(omega: &[f64], zero: usize, k: usize, dt: f64, bias: f64) -> f64 {
-    let (a, b, sign) = if k >= zero {
-        (zero, k, 1.0)
-    } else {
-        (k, zero, -1.0)
-    };
-    sign * (a..b)
-        .map(|i| 0.5 * dt * (omega[i] + omega[i + 1] - 2.0 * bias))
-        .sum::<f64>()
-}
-
-/// A stride integrated in 3-D.
-pub struct Stride3d {
-    /// Mean velocity, world frame = the shank frame at the opening SV
-    /// (x forward, y up, z right), constant world-frame bias removed so
-    /// that the velocity ends at the 3-D pendulum reference (cabgcs in 3-D).
-    pub mean_cabgcs: Vector3<f64>,
-    /// The same with a constant sensor-frame bias (cabscs in 3-D); `None`
-    /// when the stride does not determine it.
-    pub mean_cabscs: Option<Vector3<f64>>,
-    /// The default model's hypothesis in 3-D (cabscs-sm-numeric with the
-    /// bias along the shank axis): the sensor tilted by a small rotation
-    /// φ about t and z (the 2-D misalignment θ₀ plus its frontal-plane
-    /// twin) and a constant bias along the shank axis, three unknowns for
-    /// the three components of the end velocity, solved exactly (Newton).
-    /// `None` when the solution is not found or the tilt exceeds 20°.
-    pub mean_sm: Option<Vector3<f64>>,
-    /// Angle between the shank axis at the end and the vertical, degrees.
-    pub end_tilt_deg: f64,
-}
-
-/// The orientation at the end of a stride (body → world, the world being
-/// the body frame at the start) from body rates `w_b` − `bias`, trapezoidal
-/// rates, one exact rotation per step.
-fn end_orientation(w_b: &[Vector3<f64>], dt: f64, bias: &Vector3<f64>) -> Matrix3<f64> {
-    let mut c = Matrix3::identity();
-    for p in w_b.windows(2) {
-        c *= Rotation3::new(0.5 * dt * (p[0] + p[1] - 2.0 * bias)).matrix();
-    }
-    c
-}
-
-/// The constant gyro bias about the shank's t and z axes that brings the
-/// shank axis back to the vertical at the stride's end (the 3-D form of
-/// the sagittal drift removal, which makes θ(T) = θ(0)): two equations
-/// (the horizontal components of the end shank axis) in two unknowns,
-/// solved by Newton's method with a numerical Jacobian. The rate about n
-/// is left alone: the heading may change (turns), and its bias moves no
-/// gravity. Mean body rates are not used: with the shank rotating about
-/// two axes at once the body rates of a posture that repeats need not
-/// average to zero (on the simulator's out-of-plane motion that shortcut
-/// left the shank tilted 4° at the end of every error-free stride).
-fn end_vertical_bias(w_b: &[Vector3<f64>], dt: f64) -> Option<Vector3<f64>> {
-    let up = Vector3::new(0.0, 1.0, 0.0);
-    let residual = |b: &Vector3<f64>| {
-        let end_up = end_orientation(w_b, dt, b) * up;
-        nalgebra::Vector2::new(end_up[0], end_up[2])
-    };
-    let mut bias = Vector3::zeros();
-    let h = 1e-6;
-    for _ in 0..8 {
-        let r = residual(&bias);
-        if r.norm() < 1e-10 {
-            break;
-        }
-        let mut jacobian = nalgebra::Matrix2::zeros();
-        for (column, axis) in [0usize, 2].into_iter().enumerate() {
-            let mut shifted = bias;
-            shifted[axis] += h;
-            let d = (residual(&shifted) - r) / h;
-            jacobian.set_column(column, &d);
-        }
-        let step = jacobian.try_inverse()? * r;
-        bias[0] -= step[0];
-        bias[2] -= step[1];
-    }
-    (bias.iter().all(|b| b.is_finite()) && bias.norm() < 1.0).then_some(bias)
-}
-
-/// Integrates one stride in 3-D: the orientation from the body rates
-/// `w_b` (rad/s, shank frame t, n, z) starting from the shank frame at the
-/// opening shank-vertical instant (gravity along n there), less the
-/// constant bias about t and z that brings the shank back to the vertical
-/// at the closing SV event ([`end_vertical_bias`]); the specific force `f_b` (m/s², shank frame) rotated to
-/// the world and gravity removed, integrated from the 3-D pendulum
-/// velocity ω × r (r = L along the shank) and made to end at the same
-/// reference at the closing event by a constant bias.
-pub fn stride_3d(
-    w_b: &[Vector3<f64>],
-    f_b: &[Vector3<f64>],
-    dt: f64,
-    l_m: f64,
-) -> Option<Stride3d> {
-    let n = w_b.len();
-    if n < 3 || f_b.len() != n {
-        return None;
-    }
-    let steps = (n - 1) as f64;
-    let bias = end_vertical_bias(w_b, dt)?;
-    let up = Vector3::new(0.0, 1.0, 0.0);
-    let gravity = up * GRAVITY_MPS2;
-    let pendulum = |c: &Matrix3<f64>, w: &Vector3<f64>| {
-        // (C ω) × (C L n̂) = C (ω × L n̂)
-        c * (w - bias).cross(&(up * l_m))
-    };
-    let mut c = Matrix3::identity();
-    let v0 = pendulum(&c, &w_b[0]);
-    let mut v = v0;
-    let mut v_area = Vector3::zeros(); // ∫ v dt
-    let mut d = Matrix3::zeros(); // ∫ C dt
-    let mut d_area = Matrix3::zeros(); // ∫∫ C dt
-    let mut a_prev = c * f_b[0] - gravity;
-    // ∫C f, ∫C n̂ and their areas, for the misalignment model.
-    let (mut sf, mut sf_area, mut sn, mut sn_area) = (
-        Vector3::zeros(),
-        Vector3::zeros(),
-        Vector3::zeros(),
-        Vector3::zeros(),
-    );
-    for k in 1..n {
-        let rotation = Rotation3::new(0.5 * dt * (w_b[k - 1] + w_b[k] - 2.0 * bias));
-        let c_next = c * rotation.matrix();
-        let a = c_next * f_b[k] - gravity;
-        let v_next = v + 0.5 * dt * (a_prev + a);
-        let sf_next = sf + 0.5 * dt * (c * f_b[k - 1] + c_next * f_b[k]);
-        let sn_next = sn + 0.5 * dt * (c * up + c_next * up);
-        sf_area += 0.5 * dt * (sf + sf_next);
-        sn_area += 0.5 * dt * (sn + sn_next);
-        sf = sf_next;
-        sn = sn_next;
-        let d_next = d + 0.5 * dt * (c + c_next);
-        v_area += 0.5 * dt * (v + v_next);
-        d_area += 0.5 * dt * (d + d_next);
-        v = v_next;
-        d = d_next;
-        c = c_next;
-        a_prev = a;
-    }
-    let t = steps * dt;
-    let v_ref = pendulum(&c, &w_b[n - 1]);
-    let mismatch = v - v_ref;
-    // cabgcs: v_c(t) = v(t) − b·t
-    let b_w = mismatch / t;
-    let mean_cabgcs = v_area / t - b_w * (t / 2.0);
-    // cabscs: v_c(t) = v(t) − D(t)·b_s, D(t) = ∫C dt
-    let mean_cabscs = d
-        .try_inverse()
-        .filter(|_| d.determinant().abs() > 1e-9 * t.powi(3))
-        .map(|inv| {
-            let b_s = inv * mismatch;
-            v_area / t - (d_area / t) * b_s
-        });
-    // Misalignment φ (about t and z) + shank-axis bias b:
-    // v(T) = v0 + R(φ)(∫C f − b ∫C n̂) − g T ŷ = v_ref(T).
-    let rot = |x: &Vector3<f64>| *Rotation3::new(Vector3::new(x[0], 0.0, x[1])).matrix();
-    let residual = |x: &Vector3<f64>| v0 + rot(x) * (sf - sn * x[2]) - gravity * t - v_ref;
-    let mut x = Vector3::zeros();
-    let mut solved = false;
-    for _ in 0..20 {
-        let r = residual(&x);
-        if r.norm() < 1e-9 {
-            solved = true;
-            break;
-        }
-        let mut jacobian = Matrix3::zeros();
-        for i in 0..3 {
-            let mut shifted = x;
-            shifted[i] += 1e-7;
-            jacobian.set_column(i, &((residual(&shifted) - r) / 1e-7));
-        }
-        let Some(inverse) = jacobian.try_inverse() else {
-            break;
-        };
-        x -= inverse * r;
-    }
-    let tilt = x[0].hypot(x[1]);
-    let mean_sm = (solved && tilt <= 20f64.to_radians())
-        .then(|| v0 + rot(&x) * (sf_area - sn_area * x[2]) / t - gravity * (t / 2.0));
-    let end_up = c * up;
-    Some(Stride3d {
-        mean_cabgcs,
-        mean_cabscs,
-        mean_sm,
-        end_tilt_deg: end_up.angle(&up).to_degrees(),
     })
 }
 
@@ -507,17 +309,7 @@ pub fn pearson(x: &[f64], y: &[f64]) -> (f64, usize) {
     (sxy / (sxx * syy).sqrt(), n)
 }
 
-/// Median of the finite values.
+/// Median of the finite values (`shankgait::stats::median`), NaN for none.
 pub fn median(values: impl IntoIterator<Item = f64>) -> f64 {
-    let mut v: Vec<f64> = values.into_iter().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 0 {
-        0.5 * (v[m - 1] + v[m])
-    } else {
-        v[m]
-    }
+    stats::median(&values.into_iter().collect::<Vec<_>>()).unwrap_or(f64::NAN)
 }
