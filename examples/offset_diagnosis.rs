@@ -14,14 +14,24 @@
 //!
 //! `cargo run --release --example offset_diagnosis`
 
+#[path = "../tests/support/datasets.rs"]
+mod datasets;
+#[path = "../tests/support/insoles.rs"]
+mod insoles;
 #[path = "common/strides.rs"]
 mod strides;
 #[path = "../tests/support/table.rs"]
 mod table;
 
-use shankgait::evaluation::{analyze_treadmill_trial, movingreality_trials, shared_data_dir};
-use shankgait::io::{read_file, read_recordings, ColumnMapping};
-use shankgait::pipeline::{analyze, read_inputs, AnalysisOptions, InputFile, Inputs};
+use datasets::{
+    data_files, movingreality_dir, read, tenmeter_mapping, tenmeter_recordings, treadmill_legs,
+    TENMETER_GYRO_SCALE,
+};
+use insoles::pressure_events;
+use shankgait::evaluation::{analyze_treadmill_trial, movingreality_trials};
+use shankgait::io::ColumnMapping;
+use shankgait::pipeline::{analyze, read_inputs, AnalysisOptions, LegPair};
+use shankgait::stats;
 use shankgait::stride::DEFAULT_SENSOR_TO_ANKLE_M;
 use shankgait::Leg;
 use strides::{analyse_leg, median, mounting_angles, pearson, LegStrides, Stride};
@@ -113,28 +123,15 @@ fn sensor_to_ankle_m() -> f64 {
 }
 
 fn treadmill_rows() -> Vec<LegRow> {
-    let dir = shared_data_dir()
-        .expect("shared/data present")
-        .join("movingreality");
-    let defaults = AnalysisOptions::default();
+    let dir = movingreality_dir().expect("shared/data present");
     let mut rows = Vec::new();
     for trial in movingreality_trials(&dir).expect("manifest") {
-        let path = dir.join(&trial.file);
-        let bytes = read_file(&path).expect("readable");
-        let name = path.display().to_string();
-        let inputs = Inputs {
-            two_leg: Some(InputFile {
-                name: &name,
-                bytes: &bytes,
-            }),
-            ..Default::default()
-        };
         let options = AnalysisOptions {
-            sensor_to_ankle_m: shankgait::pipeline::LegPair::both(sensor_to_ankle_m()),
-            ..defaults.clone()
+            sensor_to_ankle_m: LegPair::both(sensor_to_ankle_m()),
+            ..AnalysisOptions::default()
         };
         let pipeline = analyze_treadmill_trial(&dir, &trial, &options).expect("analyses");
-        for (leg, _, imu) in read_inputs(&inputs, None).expect("legs") {
+        for (leg, _, imu) in treadmill_legs(&dir, &trial) {
             let Some(analysed) = analyse_leg(&imu, sensor_to_ankle_m()) else {
                 continue;
             };
@@ -165,55 +162,14 @@ fn treadmill_rows() -> Vec<LegRow> {
 }
 
 fn tenmeter_rows() -> Vec<LegRow> {
-    let dir = shared_data_dir().expect("shared/data").join("tenmeter");
-    let mapping = ColumnMapping::from_json(
-        r#"{ "single": {
-          "time": { "kind": "row_index", "rate_hz": 100 },
-          "acc": { "columns": ["acc_x_g", "acc_y_g", "acc_z_g"], "unit": "g" },
-          "gyr": { "columns": ["gyr_x_dps", "gyr_y_dps", "gyr_z_dps"],
-                    "unit": "dps", "scale": 2 } } }"#,
-    )
-    .expect("mapping");
-    let options = AnalysisOptions {
-        mapping: Some(mapping.clone()),
-        ..AnalysisOptions::default()
-    };
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("tenmeter")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with(".csv.gz"))
-        .collect();
-    files.sort();
+    let mapping = tenmeter_mapping(TENMETER_GYRO_SCALE);
     let mut rows = Vec::new();
-    for path in files {
-        let name = path
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .replace(".csv.gz", "");
-        let leg = if name.contains("left") {
-            Leg::Left
-        } else {
-            Leg::Right
-        };
-        let bytes = read_file(&path).expect("readable");
-        let file = Some(InputFile {
-            name: &name,
-            bytes: &bytes,
-        });
-        let inputs = match leg {
-            Leg::Left => Inputs {
-                left: file,
-                ..Inputs::default()
-            },
-            Leg::Right => Inputs {
-                right: file,
-                ..Inputs::default()
-            },
-        };
+    for recording in tenmeter_recordings().expect("shared/data/tenmeter") {
+        let (leg, inputs) = (recording.leg, recording.inputs());
         let options = AnalysisOptions {
-            sensor_to_ankle_m: shankgait::pipeline::LegPair::both(sensor_to_ankle_m()),
-            ..options.clone()
+            mapping: Some(mapping.clone()),
+            sensor_to_ankle_m: LegPair::both(sensor_to_ankle_m()),
+            ..AnalysisOptions::default()
         };
         let analysis = analyze(&inputs, &options, &mut |_| {}).expect("analyses");
         let Some(distance) = analysis
@@ -229,10 +185,9 @@ fn tenmeter_rows() -> Vec<LegRow> {
         let Some(analysed) = analyse_leg(imu, sensor_to_ankle_m()) else {
             continue;
         };
-        let person = name.split('_').next().unwrap_or("?").to_string();
         rows.push(LegRow {
-            group: name.clone(),
-            person_leg: format!("{person} {leg}"),
+            group: recording.name.clone(),
+            person_leg: format!("{} {leg}", recording.person()),
             leg,
             error_pct: 100.0 * (distance / 10.0 - 1.0),
             truth_mps: None,
@@ -412,10 +367,7 @@ fn prediction(title: &str, rows: &[LegRow]) {
     let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
     let slope = sxy / sxx;
     let after: Vec<f64> = x.iter().zip(&y).map(|(p, e)| e - p).collect();
-    let sd = |v: &[f64]| {
-        let m = v.iter().sum::<f64>() / v.len() as f64;
-        (v.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
-    };
+    let sd = |v: &[f64]| stats::sample_sd(v).unwrap_or(f64::NAN);
     println!(
         "\nerror ≈ {:+.2} + {slope:.2}·predicted (r = {:+.2}, n = {}); measured error mean {my:+.1} % SD {:.1}; \
          measured − predicted mean {:+.1} % SD {:.1}",
@@ -430,81 +382,17 @@ fn prediction(title: &str, rows: &[LegRow]) {
 
 // ---------------------------------------------------------------- Marpino
 
-/// Heel-pressure events, as `tests/real_events.rs` finds them (its
-/// documentation gives the reasons): a crossing of 35 % of the trial's
-/// range marks a loading (`rising`) or unloading, the event is the nearest
-/// crossing of 20 % of the local range (0.3 s either side); sensors with
-/// less than 150 ADC counts of range give none.
-fn pressure_events(time_s: &[f64], pressure: &[f64], rising: bool) -> Option<Vec<f64>> {
-    const DETECT: f64 = 0.35;
-    const THRESHOLD: f64 = 0.2;
-    const WINDOW: usize = 30;
-    const MIN_RANGE_ADC: f64 = 150.0;
-    let mut sorted: Vec<f64> = pressure.iter().copied().filter(|p| p.is_finite()).collect();
-    sorted.sort_by(f64::total_cmp);
-    if sorted.len() < 10 {
-        return None;
-    }
-    let pct = |q: f64| sorted[((sorted.len() - 1) as f64 * q) as usize];
-    let (low, high) = (pct(0.05), pct(0.95));
-    if high - low < MIN_RANGE_ADC {
-        return None;
-    }
-    let middle = low + DETECT * (high - low);
-    let n = pressure.len();
-    let mut events = Vec::new();
-    for i in 1..n {
-        let loaded_now = pressure[i] >= middle;
-        if loaded_now == (pressure[i - 1] >= middle) || loaded_now != rising {
-            continue;
-        }
-        let before = &pressure[i.saturating_sub(WINDOW)..i];
-        let after = &pressure[i..(i + WINDOW).min(n)];
-        let (unloaded, loaded) = if rising {
-            (before, after)
-        } else {
-            (after, before)
-        };
-        let lo = unloaded.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = loaded.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        if hi - lo < MIN_RANGE_ADC {
-            continue;
-        }
-        let level = lo + THRESHOLD * (hi - lo);
-        let crosses =
-            |k: usize| (pressure[k - 1] < level) == rising && (pressure[k] < level) != rising;
-        if let Some(k) = (i.saturating_sub(WINDOW).max(1)..(i + WINDOW).min(n))
-            .filter(|&k| crosses(k))
-            .min_by_key(|&k| k.abs_diff(i))
-        {
-            let (a, b) = (pressure[k - 1], pressure[k]);
-            events.push(time_s[k - 1] + (level - a) / (b - a) * (time_s[k] - time_s[k - 1]));
-        }
-    }
-    Some(events)
-}
-
 /// Where the mid-stance shank-vertical event sits against heel off (the
 /// heel pressure falling) on the Marpino walks: the pendulum model takes
 /// the ankle as still at SV, which a lifting heel is not.
 fn marpino_heel_off() {
-    let dir = shared_data_dir().expect("shared/data").join("marpino");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("marpino")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with(".csv.gz"))
-        .collect();
-    files.sort();
     let mapping = ColumnMapping::marpino_shanks();
     // Per cohort: (SV − heel off, s; ankle gain forward, m/s; stride speed).
     let mut cohorts: std::collections::BTreeMap<String, Vec<(f64, f64, f64)>> = Default::default();
-    for path in files {
+    for path in data_files("marpino").expect("shared/data/marpino") {
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         let cohort = name.split("__").next().unwrap().to_string();
-        let bytes = read_file(&path).expect("readable");
-        let Ok(recordings) = read_recordings(&name, &bytes, Some(&mapping)) else {
-            continue;
-        };
+        let (bytes, recordings) = read(&path, Some(&mapping));
         for (side, imu) in [("r", &recordings.right), ("l", &recordings.left)] {
             let Some(imu) = imu else { continue };
             let Some(analysed) = analyse_leg(imu, sensor_to_ankle_m()) else {

@@ -1,7 +1,8 @@
 //! What the sagittal projection loses: each stride integrated in 3-D
 //! (orientation from the gyroscope between two shank-vertical instants,
 //! gravity along the shank at both, the 3-D pendulum velocity ω × r at
-//! both ends; `examples/common/strides.rs`, `stride_3d`) against the same
+//! both ends; `shankgait::stride3d`, through `examples/common/strides.rs`)
+//! against the same
 //! stride's sagittal estimate under the same kind of error model (a
 //! constant bias in world axes, `cabgcs`, or in sensor axes, `cabscs`),
 //! plus the default sagittal model. Issue #9 part 3; docs/accuracy.md
@@ -14,14 +15,18 @@
 //!
 //! `cargo run --release --example stride3d_report`
 
+#[path = "../tests/support/datasets.rs"]
+mod datasets;
 #[path = "common/strides.rs"]
 mod strides;
 
-use shankgait::evaluation::{benchmark_configs, movingreality_trials, shared_data_dir};
-use shankgait::io::{read_file, ColumnMapping};
-use shankgait::pipeline::{analyze, read_inputs, AnalysisOptions, InputFile, Inputs};
+use datasets::{
+    movingreality_dir, tenmeter_mapping, tenmeter_recordings, treadmill_legs, TENMETER_GYRO_SCALE,
+};
+use shankgait::evaluation::{benchmark_configs, movingreality_trials};
+use shankgait::pipeline::{analyze, read_inputs, AnalysisOptions};
 use shankgait::simulator::{simulate, OutOfPlane, SensorErrors};
-use shankgait::stats::bland_altman;
+use shankgait::stats::{self, bland_altman};
 use shankgait::stride::DEFAULT_SENSOR_TO_ANKLE_M;
 use shankgait::Leg;
 use strides::{analyse_leg, median, Stride};
@@ -43,7 +48,7 @@ fn variants() -> [Variant; 6] {
 }
 
 fn rms(x: &[f64]) -> f64 {
-    (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+    stats::rms(x).unwrap_or(f64::NAN)
 }
 
 fn simulator_table(title: &str, errors: SensorErrors) {
@@ -112,9 +117,7 @@ fn simulator_table(title: &str, errors: SensorErrors) {
 }
 
 fn treadmill_table() {
-    let dir = shared_data_dir()
-        .expect("shared/data present")
-        .join("movingreality");
+    let dir = movingreality_dir().expect("shared/data present");
     let variants = variants();
     // variant → leg → (estimate, belt) per trial
     let mut pairs = vec![[Vec::new(), Vec::new()]; variants.len()];
@@ -126,17 +129,7 @@ fn treadmill_table() {
     }
     println!(" median |yaw| ° |\n|---|---|---|---|---|---|---|---|---|");
     for trial in movingreality_trials(&dir).expect("manifest") {
-        let path = dir.join(&trial.file);
-        let bytes = read_file(&path).expect("readable");
-        let name = path.display().to_string();
-        let inputs = Inputs {
-            two_leg: Some(InputFile {
-                name: &name,
-                bytes: &bytes,
-            }),
-            ..Default::default()
-        };
-        for (leg, _, imu) in read_inputs(&inputs, None).expect("legs") {
+        for (leg, _, imu) in treadmill_legs(&dir, &trial) {
             let Some(analysed) = analyse_leg(&imu, DEFAULT_SENSOR_TO_ANKLE_M) else {
                 continue;
             };
@@ -187,21 +180,7 @@ fn treadmill_table() {
 }
 
 fn tenmeter_table() {
-    let dir = shared_data_dir().expect("shared/data").join("tenmeter");
-    let mapping = ColumnMapping::from_json(
-        r#"{ "single": {
-          "time": { "kind": "row_index", "rate_hz": 100 },
-          "acc": { "columns": ["acc_x_g", "acc_y_g", "acc_z_g"], "unit": "g" },
-          "gyr": { "columns": ["gyr_x_dps", "gyr_y_dps", "gyr_z_dps"],
-                    "unit": "dps", "scale": 2 } } }"#,
-    )
-    .expect("mapping");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("tenmeter")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with(".csv.gz"))
-        .collect();
-    files.sort();
+    let mapping = tenmeter_mapping(TENMETER_GYRO_SCALE);
     // Per recording: summed stride length 3-D / sagittal − 1, per model.
     let (mut gcs, mut scs, mut yaws) = (Vec::new(), Vec::new(), Vec::new());
     // Distance walked by the pipeline, sagittal (default) and 3-D strides.
@@ -211,24 +190,8 @@ fn tenmeter_table() {
         three_d_strides,
         ..AnalysisOptions::default()
     };
-    for path in files {
-        let name = path.file_name().unwrap().to_string_lossy().to_string();
-        let bytes = read_file(&path).expect("readable");
-        let file = Some(InputFile {
-            name: &name,
-            bytes: &bytes,
-        });
-        let inputs = if name.contains("left") {
-            Inputs {
-                left: file,
-                ..Inputs::default()
-            }
-        } else {
-            Inputs {
-                right: file,
-                ..Inputs::default()
-            }
-        };
+    for recording in tenmeter_recordings().expect("shared/data/tenmeter") {
+        let inputs = recording.inputs();
         let walked: Vec<Option<f64>> = [false, true]
             .iter()
             .map(|&three_d| {
@@ -270,9 +233,14 @@ fn tenmeter_table() {
                 .filter_map(|s| s.yaw_3d_deg.map(f64::abs)),
         );
     }
+    let mean_sd = |x: &[f64]| {
+        (
+            stats::mean(x).unwrap_or(f64::NAN),
+            stats::sample_sd(x).unwrap_or(f64::NAN),
+        )
+    };
     let summary = |x: &[f64]| {
-        let m = x.iter().sum::<f64>() / x.len() as f64;
-        let sd = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt();
+        let (m, sd) = mean_sd(x);
         format!("{m:+.2} % (SD {sd:.2}, n = {})", x.len())
     };
     println!("\n### 10 m walks: summed stride length, 3-D against sagittal\n");
@@ -282,8 +250,7 @@ fn tenmeter_table() {
     println!("\nmedian |yaw| {:.1}°", median(yaws));
     println!("\n| pipeline | distance − 10 m |\n|---|---|");
     let metres = |x: &[f64]| {
-        let m = x.iter().sum::<f64>() / x.len() as f64;
-        let sd = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt();
+        let (m, sd) = mean_sd(x);
         format!("{m:+.2} ± {sd:.2} m (n = {})", x.len())
     };
     println!("| default (sagittal strides) | {} |", metres(&distances[0]));

@@ -11,61 +11,17 @@
 //! stride counted in movement that is not walking. The seeds here were not
 //! used while developing the activity rules (which used seed 5).
 
-use shankgait::pipeline::{Analysis, AnalysisOptions, SampleAnalysis};
+use shankgait::pipeline::AnalysisOptions;
 use shankgait::result::{LegResult, Outcomes};
 use shankgait::simulator::{
-    plan_free_living, Activity, FreeLivingConfig, FreeLivingLegTruth, FreeLivingTruth, GaitPattern,
-    Night,
+    Activity, FreeLivingConfig, FreeLivingLegTruth, FreeLivingTruth, GaitPattern, Night,
 };
 use shankgait::Leg;
 
-/// The analysis of a simulated recording, fed its chunks as they are made
-/// (shifted onto `offset_s`, e.g. a Unix start time), with the days the
-/// analysis had completed halfway through and its truth.
-struct Run {
-    analysis: Analysis,
-    halfway_days: shankgait::pipeline::LegPair<Vec<shankgait::result::DayOutcomes>>,
-    truth: FreeLivingTruth,
-}
+#[path = "support/free_living.rs"]
+mod support;
 
-fn run(config: &FreeLivingConfig, offset_s: f64) -> Run {
-    let sim = plan_free_living(config).unwrap_or_else(|e| panic!("{e}"));
-    let mut analysis = SampleAnalysis::new(&AnalysisOptions::default()).unwrap();
-    for leg in Leg::BOTH {
-        analysis.open_leg(leg, "simulated").unwrap();
-    }
-    let mut chunks = sim.chunks(600.0).unwrap();
-    let mut halfway_days = None;
-    for chunk in chunks.by_ref() {
-        let chunk = chunk.unwrap_or_else(|e| panic!("{e}"));
-        for (leg, mut samples) in [(Leg::Left, chunk.left), (Leg::Right, chunk.right)] {
-            samples.time_s.iter_mut().for_each(|t| *t += offset_s);
-            analysis
-                .push(leg, samples)
-                .unwrap_or_else(|e| panic!("{e}"));
-        }
-        let done = (chunk.first_instant + chunk.instants) as f64 / config.sample_rate_hz;
-        if halfway_days.is_none() && done >= 0.5 * config.duration_s {
-            halfway_days = Some(analysis.completed_days());
-        }
-    }
-    let truth = sim.truth_after(&chunks);
-    Run {
-        analysis: analysis
-            .finish(&mut |_| {})
-            .unwrap_or_else(|e| panic!("{e}")),
-        halfway_days: halfway_days.unwrap_or_default(),
-        truth,
-    }
-}
-
-fn legs(run: &Run) -> [(Leg, &LegResult, &FreeLivingLegTruth); 2] {
-    let result = &run.analysis.result.legs;
-    [
-        (Leg::Left, result.left.as_ref().unwrap(), &run.truth.left),
-        (Leg::Right, result.right.as_ref().unwrap(), &run.truth.right),
-    ]
-}
+use support::{legs, run, stride_errors_by_kind, Run};
 
 fn relative_error(estimate: Option<f64>, truth: Option<f64>, what: &str) -> f64 {
     let (estimate, truth) = (
@@ -215,7 +171,7 @@ fn a_simulated_day_gives_the_real_world_outcomes() {
         seed: 11,
         ..FreeLivingConfig::hours(24.0)
     };
-    let run = run(&config, 0.0);
+    let run = run(&config, 0.0, &AnalysisOptions::default());
     check(&run, 0.0, "day, seed 11");
     for (leg, result, truth) in legs(&run) {
         assert!(result.bridged_gaps.is_some(), "{leg}: analysed in blocks");
@@ -238,7 +194,7 @@ fn two_days_with_the_sensors_off_at_night_on_the_calendar() {
         ..FreeLivingConfig::days(2.0)
     };
     config.activities.night = Night::SensorRemoved;
-    let run = run(&config, start_unix_s);
+    let run = run(&config, start_unix_s, &AnalysisOptions::default());
     check(&run, start_unix_s, "two days, seed 12");
     let non_wear_truth: f64 = run.truth.non_wear.iter().map(|s| s.end_s - s.start_s).sum();
     for (leg, result, truth) in legs(&run) {
@@ -339,7 +295,7 @@ fn accuracy_table() {
     println!("| day | leg | SV95C | median velocity | walking time | bouts found | counted outside walking | straight strides | turning strides | stair strides |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for (name, config) in configs {
-        let run = run(&config, 0.0);
+        let run = run(&config, 0.0, &AnalysisOptions::default());
         for (leg, result, truth) in legs(&run) {
             let a = accuracy(result, truth, &run.truth, 0.0);
             let kinds = per_stride_errors(result, truth);
@@ -363,27 +319,7 @@ fn accuracy_table() {
 /// by a valid estimated stride (both ends within 60 ms): straight, turning,
 /// on stairs.
 fn per_stride_errors(result: &LegResult, truth: &FreeLivingLegTruth) -> [String; 3] {
-    let mut errors: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
-    let valid: Vec<_> = result.strides.iter().filter(|s| s.valid).collect();
-    for stride in truth.strides.iter().filter(|s| s.counted) {
-        let t = &stride.stride;
-        let first = valid.partition_point(|s| s.start_s < t.start_s - 0.06);
-        let matched = valid[first..]
-            .iter()
-            .take(3)
-            .find(|s| (s.start_s - t.start_s).abs() < 0.06 && (s.end_s - t.end_s).abs() < 0.06);
-        if let Some(speed) = matched.and_then(|s| s.speed_mps) {
-            let kind = if stride.stairs.is_some() {
-                2
-            } else if stride.turning {
-                1
-            } else {
-                0
-            };
-            errors[kind].push((speed - t.speed_mps) / t.speed_mps);
-        }
-    }
-    errors.map(|e| {
+    stride_errors_by_kind(result, truth).map(|e| {
         let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt();
         format!("{:.2} % (n = {})", 100.0 * rms, e.len())
     })

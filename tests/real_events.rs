@@ -13,44 +13,20 @@
 //! its README); the tests
 //! are skipped with a message when the folder is missing.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-
-use shankgait::evaluation::shared_data_dir;
 use shankgait::events::{detect_strides, EventParams, StrideEvents};
-use shankgait::io::{read_file, read_recordings, ColumnMapping, Recordings};
+use shankgait::io::ColumnMapping;
 use shankgait::{stats, SagittalSignals};
+use std::collections::BTreeMap;
 
+#[path = "support/datasets.rs"]
+mod datasets;
+#[path = "support/insoles.rs"]
+mod insoles;
 #[path = "support/table.rs"]
 mod table;
 
-/// The gzipped CSV files of `shared/data/<folder>`, in name order; `None`
-/// with a note when the data are absent.
-fn data_files(folder: &str) -> Option<Vec<PathBuf>> {
-    let Some(dir) = shared_data_dir().map(|dir| dir.join(folder)) else {
-        eprintln!("skipped: shared/data not found");
-        return None;
-    };
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("skipped: {} not found", dir.display());
-        return None;
-    };
-    let mut files: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with(".csv.gz"))
-        .collect();
-    files.sort();
-    Some(files)
-}
-
-/// A file's bytes and its recordings, read by `shankgait::io` (with
-/// `mapping`, or by detection).
-fn read(path: &Path, mapping: Option<&ColumnMapping>) -> (Vec<u8>, Recordings) {
-    let bytes = read_file(path).unwrap_or_else(|e| panic!("{e}"));
-    let name = path.display().to_string();
-    let recordings = read_recordings(&name, &bytes, mapping).unwrap_or_else(|e| panic!("{e}"));
-    (bytes, recordings)
-}
+use datasets::{data_files, read};
+use insoles::pressure_events;
 
 fn sagittal(
     t0_s: f64,
@@ -78,72 +54,6 @@ fn median_iqr(values: &[f64]) -> (f64, f64) {
 }
 
 // ---------------------------------------------------------------- Marpino
-
-/// Insole events. Force-sensitive resistors creep and unload slowly, so a
-/// threshold on the whole trial's range is late for toe off (the toe sensor
-/// of elderly subjects still reads 20–30 % of its range well into swing).
-/// Each event is therefore found in two steps: a crossing of `DETECT` of
-/// the trial's range (between its 5th and 95th percentiles) marks a loading
-/// or unloading; the event is then the nearest crossing of `THRESHOLD` of
-/// the *local* range — between the minimum over `LOCAL_S` on the unloaded
-/// side (swing) and the maximum over `LOCAL_S` on the loaded side
-/// (stance). Sensors whose range is below `MIN_RANGE_ADC` (saturated or
-/// disconnected, as in the two Disability trials) give no truth.
-const DETECT: f64 = 0.35;
-const THRESHOLD: f64 = 0.2;
-const LOCAL_S: f64 = 0.3;
-const MIN_RANGE_ADC: f64 = 150.0;
-
-/// Times (s) of heel contact (`rising`) or toe off (falling), refined
-/// linearly between samples.
-fn pressure_events(time_s: &[f64], pressure: &[f64], rising: bool) -> Option<Vec<f64>> {
-    let mut sorted = pressure.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let pct = |q: f64| sorted[((sorted.len() - 1) as f64 * q) as usize];
-    let (low, high) = (pct(0.05), pct(0.95));
-    if high - low < MIN_RANGE_ADC {
-        return None;
-    }
-    let middle = low + DETECT * (high - low);
-    let window = (LOCAL_S * 100.0) as usize;
-    let n = pressure.len();
-    let mut events = Vec::new();
-    for i in 1..n {
-        let loaded_now = pressure[i] >= middle;
-        if loaded_now == (pressure[i - 1] >= middle) || loaded_now != rising {
-            continue;
-        }
-        // Unloaded side: before a heel contact, after a toe off.
-        let (unloaded, loaded) = if rising {
-            (
-                &pressure[i.saturating_sub(window)..i],
-                &pressure[i..(i + window).min(n)],
-            )
-        } else {
-            (
-                &pressure[i..(i + window).min(n)],
-                &pressure[i.saturating_sub(window)..i],
-            )
-        };
-        let lo = unloaded.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = loaded.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        if hi - lo < MIN_RANGE_ADC {
-            continue;
-        }
-        let level = lo + THRESHOLD * (hi - lo);
-        // The crossing of the local level nearest to the detection.
-        let crosses =
-            |k: usize| (pressure[k - 1] < level) == rising && (pressure[k] < level) != rising;
-        let crossing = (i.saturating_sub(window).max(1)..(i + window).min(n))
-            .filter(|&k| crosses(k))
-            .min_by_key(|&k| k.abs_diff(i));
-        if let Some(k) = crossing {
-            let (a, b) = (pressure[k - 1], pressure[k]);
-            events.push(time_s[k - 1] + (level - a) / (b - a) * (time_s[k] - time_s[k - 1]));
-        }
-    }
-    Some(events)
-}
 
 /// detected − true, s, for each detected event with a true event within
 /// `MATCH_S`.

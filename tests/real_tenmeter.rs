@@ -11,52 +11,25 @@
 //! The data are read from `shared/data` beside the repository; the test is
 //! skipped with a message when it is missing.
 
-use std::path::PathBuf;
-
 use nalgebra::{DMatrix, DVector};
 use shankgait::alignment::{find_mounting, AlignmentOptions};
-use shankgait::evaluation::shared_data_dir;
 use shankgait::events::{detect_strides, EventParams, RejectReason};
 use shankgait::filter::ZeroPhaseLowPass;
-use shankgait::io::{read_file, ColumnMapping};
 use shankgait::pipeline::read_inputs;
-use shankgait::pipeline::{
-    analyze, AnalysisOptions, InputFile, Inputs, LegPair, DEFAULT_SENSOR_TO_ANKLE_M,
-};
+use shankgait::pipeline::{analyze, AnalysisOptions, LegPair, DEFAULT_SENSOR_TO_ANKLE_M};
 use shankgait::resample::{to_uniform, GapPolicy};
 use shankgait::stats;
 use shankgait::{Leg, GRAVITY_MPS2};
 
+#[path = "support/datasets.rs"]
+mod datasets;
+
+use datasets::{
+    tenmeter_mapping as mapping, tenmeter_recordings as recordings, TenmeterRecording as Recording,
+};
+
 /// The nominal walking distance of every trial, m.
 const WALKWAY_M: f64 = 10.0;
-
-/// The mapping of `docs/tenmeter.md`, with the gyro count scale as a
-/// parameter: 2 (±2000 deg/s range, established) or 1 (the vendor's).
-/// Time is the row index, not the `sample` counter: the counter runs
-/// without a gap in 65 of the 66 files, and in `NO3_Shank-left_IMU_13` it
-/// has a bit error (464 reads 208) that would stop the reader.
-fn mapping(gyro_scale: f64) -> ColumnMapping {
-    let json = format!(
-        r#"{{ "single": {{
-          "time": {{ "kind": "row_index", "rate_hz": 100 }},
-          "acc": {{ "columns": ["acc_x_g", "acc_y_g", "acc_z_g"], "unit": "g" }},
-          "gyr": {{ "columns": ["gyr_x_dps", "gyr_y_dps", "gyr_z_dps"],
-                    "unit": "dps", "scale": {gyro_scale} }} }} }}"#
-    );
-    ColumnMapping::from_json(&json).expect("the mapping JSON is valid")
-}
-
-/// `shared/data/tenmeter` (`shankgait::evaluation::shared_data_dir`), or
-/// `None` with a note when the data are absent.
-fn data_dir() -> Option<PathBuf> {
-    let found = shared_data_dir()
-        .map(|dir| dir.join("tenmeter"))
-        .filter(|dir| dir.is_dir());
-    if found.is_none() {
-        eprintln!("skipped: shared/data/tenmeter not found");
-    }
-    found
-}
 
 /// One leg's recording of one trial, analysed.
 struct TrialLeg {
@@ -70,58 +43,6 @@ struct TrialLeg {
     walk_time_s: Option<f64>,
     strides: usize,
     bridged: usize,
-}
-
-/// One recording: its name (file name without `.csv.gz`), leg and the
-/// decompressed CSV.
-struct Recording {
-    name: String,
-    leg: Leg,
-    bytes: Vec<u8>,
-}
-
-impl Recording {
-    fn inputs(&self) -> Inputs<'_> {
-        let file = Some(InputFile {
-            name: &self.name,
-            bytes: &self.bytes,
-        });
-        match self.leg {
-            Leg::Left => Inputs {
-                left: file,
-                ..Inputs::default()
-            },
-            Leg::Right => Inputs {
-                right: file,
-                ..Inputs::default()
-            },
-        }
-    }
-}
-
-/// Every recording of the folder, in name order.
-fn recordings() -> Option<Vec<Recording>> {
-    let dir = data_dir()?;
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("tenmeter folder readable")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with(".csv.gz"))
-        .collect();
-    files.sort();
-    let read = |path: &PathBuf| {
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().replace(".csv.gz", ""))
-            .unwrap_or_default();
-        let leg = if name.contains("left") {
-            Leg::Left
-        } else {
-            Leg::Right
-        };
-        let bytes = read_file(path).unwrap_or_else(|e| panic!("{e}"));
-        Recording { name, leg, bytes }
-    };
-    Some(files.iter().map(read).collect())
 }
 
 /// Every recording analysed with the gyro count scale `gyro_scale` and the
@@ -235,7 +156,7 @@ fn print_table(title: &str, trials: &[TrialLeg]) {
 
 #[test]
 fn distance_walked_against_ten_metres() {
-    let Some(trials) = analyse_all(2.0, DEFAULT_SENSOR_TO_ANKLE_M) else {
+    let Some(trials) = analyse_all(datasets::TENMETER_GYRO_SCALE, DEFAULT_SENSOR_TO_ANKLE_M) else {
         return;
     };
     print_table("Gyro scale ×2 (±2000 deg/s, established)", &trials);
@@ -302,7 +223,7 @@ fn sensitivity_to_the_sensor_to_ankle_distance() {
     println!("|---|---|---|---|---|");
     let mut mean_errors = Vec::new();
     for sensor_to_ankle_m in [0.20, 0.25, 0.30] {
-        let Some(trials) = analyse_all(2.0, sensor_to_ankle_m) else {
+        let Some(trials) = analyse_all(datasets::TENMETER_GYRO_SCALE, sensor_to_ankle_m) else {
             return;
         };
         let a = agreement(&trials, None);

@@ -15,6 +15,9 @@ use shankgait::streaming::{
 };
 use shankgait::{ImuRecording, Leg};
 
+#[path = "support/datasets.rs"]
+mod datasets;
+
 /// Streams both legs, interleaved in random chunks of 1 to `max_chunk`
 /// samples, and returns the strides with the options batch must use.
 fn stream(
@@ -639,25 +642,13 @@ fn two_device_clocks_share_the_host_axis() {
 /// differing decisions are counted.
 #[test]
 fn real_treadmill_recordings_streamed_match_batch() {
-    use shankgait::evaluation::{movingreality_trials, shared_data_dir};
-    use shankgait::pipeline::{read_inputs, InputFile, Inputs};
-    let dir = shared_data_dir()
-        .expect("shared/data beside the repository (or SHANKGAIT_DATA)")
-        .join("movingreality");
+    use shankgait::evaluation::movingreality_trials;
+    let dir = datasets::movingreality_dir()
+        .expect("shared/data beside the repository (or SHANKGAIT_DATA)");
     let (mut strides, mut decided_otherwise, mut early, mut early_equal) = (0, 0, 0, 0);
     let (mut final_latencies_s, mut early_latencies_s) = (Vec::new(), Vec::new());
     for trial in movingreality_trials(&dir).expect("manifest.json") {
-        let path = dir.join(&trial.file);
-        let bytes = shankgait::io::read_file(&path).unwrap();
-        let name = path.display().to_string();
-        let inputs = Inputs {
-            two_leg: Some(InputFile {
-                name: &name,
-                bytes: &bytes,
-            }),
-            ..Default::default()
-        };
-        let legs = read_inputs(&inputs, None).unwrap();
+        let legs = datasets::treadmill_legs(&dir, &trial);
         let samples: Vec<(Leg, Vec<ImuSample>)> = legs
             .iter()
             .map(|(leg, _, recording)| (*leg, ImuSample::from_recording(recording)))
