@@ -749,6 +749,7 @@ impl BlockLeg {
             sample_rate_hz: self.sample_rate_hz.unwrap_or_default(),
             sensor_to_ankle_m: stride_options.sensor_to_ankle_m,
             model: options.model.to_string(),
+            three_d_strides: options.three_d_strides,
             summary,
             mounting: mounting_report(self.mounting_found.as_ref().unwrap_or(&mounting)),
             gaps: std::mem::take(&mut self.gaps),

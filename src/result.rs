@@ -151,6 +151,11 @@ pub struct LegResult {
     pub sample_rate_hz: f64,
     pub sensor_to_ankle_m: f64,
     pub model: String,
+    /// Whether the strides were integrated in 3-D
+    /// (`AnalysisOptions::three_d_strides`, the command line's
+    /// `--strides-3d`) rather than in the sagittal plane.
+    #[serde(default)]
+    pub three_d_strides: bool,
     pub strides: Vec<StrideResult>,
     pub summary: LegSummary,
     pub mounting: MountingReport,

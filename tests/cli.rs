@@ -632,6 +632,71 @@ fn batch_analyses_a_folder_and_keeps_going_past_a_bad_file() {
     );
 }
 
+/// `--strides-3d` integrates every stride in 3-D: the strides' numbers
+/// change (and stay near the truth), each leg's JSON says which way they
+/// were integrated (`three_d_strides`, false without the flag), the text
+/// report names it, `batch` takes it too, and a model without a 3-D form
+/// is an option error.
+#[test]
+fn strides_3d_changes_the_strides_and_is_reported() {
+    let dir = Scratch::new("strides-3d");
+    let (walk, truth) = simulate(&dir, "walk.csv", &["--seed", "4"]);
+    let true_speed = number(&truth["trial"]["speed_mps"], "truth speed");
+    let sagittal = json(&success(&["analyze", "--format", "json", p(&walk)]));
+    let three_d = json(&success(&[
+        "analyze",
+        "--format",
+        "json",
+        "--strides-3d",
+        p(&walk),
+    ]));
+    let speeds = |result: &Value, leg: &str| -> Vec<f64> {
+        result["legs"][leg]["strides"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{leg} strides is not a list"))
+            .iter()
+            .filter_map(|stride| stride["speed_mps"].as_f64())
+            .collect()
+    };
+    for leg in ["left", "right"] {
+        assert_eq!(sagittal["legs"][leg]["three_d_strides"], false, "{leg}");
+        assert_eq!(three_d["legs"][leg]["three_d_strides"], true, "{leg}");
+        let (flat, full) = (speeds(&sagittal, leg), speeds(&three_d, leg));
+        assert!(!full.is_empty(), "{leg}: no 3-D stride");
+        assert_ne!(flat, full, "{leg}: the flag changed nothing");
+        let mean = number(&three_d["legs"][leg]["summary"]["speed_mps"], "speed");
+        assert!(
+            (mean - true_speed).abs() < 0.05,
+            "{leg}: {mean} vs {true_speed}"
+        );
+    }
+    let text = success(&["analyze", "--strides-3d", p(&walk)]);
+    assert!(
+        text.contains("model cabscs-sm-numeric, 3-D strides)"),
+        "{text}"
+    );
+    assert!(!success(&["analyze", p(&walk)]).contains("3-D"));
+    assert_ne!(
+        success(&["batch", p(&dir.0)]),
+        success(&["batch", "--strides-3d", p(&dir.0)]),
+        "batch --strides-3d changed nothing"
+    );
+    let error = failure(
+        &[
+            "analyze",
+            "--strides-3d",
+            "--model",
+            "zero-velocity",
+            p(&walk),
+        ],
+        1,
+    );
+    assert!(
+        error.contains("3-D strides have no form of zero-velocity"),
+        "{error}"
+    );
+}
+
 /// Without `--features parquet`, `batch --parquet` says how to get it
 /// (the Parquet output itself is compared with the Python package's in
 /// python/tests/test_cohort.py).

@@ -308,6 +308,7 @@ def analyze(
     mapping: Union[None, PathLike, Mapping[str, Any]] = None,
     mounting_left: Optional[str] = None,
     mounting_right: Optional[str] = None,
+    strides_3d: bool = False,
     time_column: Optional[str] = None,
     time_unit: Optional[str] = None,
     acc_unit: Optional[str] = None,
@@ -354,6 +355,15 @@ def analyze(
       text, or a JSON file, as ``shankgait inspect`` prints under
       ``mapping``). ``mounting_left`` / ``mounting_right`` — a manual
       mounting such as ``"sagittal=-z,up=+x"``.
+    * ``strides_3d`` — integrate each stride in 3-D (the gyroscope's full
+      orientation, 3-D pendulum references) instead of in the sagittal
+      plane, as the CLI's ``--strides-3d``; each leg's result says which
+      (``three_d_strides``). Off by default: on simulated free living it
+      brings turning strides from 2.5–6.7 % to 0.9–1.7 % speed error, but
+      it reads real treadmill strides −0.3 … +1.2 % faster at 1.2–1.6 m/s
+      and moves 4 of 10 trials' SLR out of 1 ± 0.03 (docs/accuracy.md §2).
+      Needs ``model`` ``cabgcs``, ``cabscs`` or ``cabscs-sm-numeric`` with
+      ``bias="shank-axis"``.
 
     Raises :class:`ParseError` (with ``file``, ``line``, ``column``),
     :class:`InputError`, :class:`AnalysisError` or :class:`OptionError`,
@@ -371,6 +381,7 @@ def analyze(
         paretic=paretic,
         mounting_left=mounting_left,
         mounting_right=mounting_right,
+        strides_3d=bool(strides_3d),
     )
     if all(_is_path(value) for _, value in given):
         mapping_json, mapping_name = _mapping(mapping)

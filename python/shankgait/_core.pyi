@@ -48,6 +48,7 @@ def analyze_files(
     mapping_name: str = "mapping",
     mounting_left: Optional[str] = None,
     mounting_right: Optional[str] = None,
+    strides_3d: bool = False,
 ) -> str: ...
 def analyze_arrays(
     legs: List[Tuple[str, str, bytes, bytes, bytes]],
@@ -63,6 +64,7 @@ def analyze_arrays(
     paretic: Optional[str] = None,
     mounting_left: Optional[str] = None,
     mounting_right: Optional[str] = None,
+    strides_3d: bool = False,
 ) -> str: ...
 def simulate_walk(
     out: str,

@@ -146,6 +146,7 @@ fn options(
     mapping_name: &str,
     mounting_left: Option<String>,
     mounting_right: Option<String>,
+    strides_3d: bool,
 ) -> Result<AnalysisOptions, Error> {
     let model = match model {
         Some(name) => ErrorModel::from_str(name).map_err(Error::Option)?,
@@ -171,6 +172,7 @@ fn options(
         },
         model,
         bias,
+        three_d_strides: strides_3d,
         paretic,
         mounting: LegPair {
             left: mounting_left,
@@ -197,7 +199,7 @@ fn result_json(result: &shankgait::result::AnalysisResult) -> Result<String, Err
     sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
     model=None, bias=None, paretic=None,
     mapping_json=None, mapping_name="mapping",
-    mounting_left=None, mounting_right=None,
+    mounting_left=None, mounting_right=None, strides_3d=false,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn analyze_files(
@@ -215,6 +217,7 @@ fn analyze_files(
     mapping_name: &str,
     mounting_left: Option<String>,
     mounting_right: Option<String>,
+    strides_3d: bool,
 ) -> PyResult<String> {
     let options = options(
         sensor_to_ankle_m,
@@ -227,6 +230,7 @@ fn analyze_files(
         mapping_name,
         mounting_left,
         mounting_right,
+        strides_3d,
     )
     .map_err(|e| to_py_err(py, e))?;
     let files: Vec<(Option<Leg>, String)> = [
@@ -300,7 +304,7 @@ type ArrayLeg<'py> = (
     sensor_to_ankle_m=pipeline::DEFAULT_SENSOR_TO_ANKLE_M,
     sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
     model=None, bias=None, paretic=None,
-    mounting_left=None, mounting_right=None,
+    mounting_left=None, mounting_right=None, strides_3d=false,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn analyze_arrays(
@@ -317,6 +321,7 @@ fn analyze_arrays(
     paretic: Option<&str>,
     mounting_left: Option<String>,
     mounting_right: Option<String>,
+    strides_3d: bool,
 ) -> PyResult<String> {
     let prepared = (|| -> Result<_, Error> {
         let options = options(
@@ -330,6 +335,7 @@ fn analyze_arrays(
             "mapping",
             mounting_left,
             mounting_right,
+            strides_3d,
         )?;
         let time_unit: TimeUnit = unit(time_unit, "time", "s, ms, us")?;
         let acc_scale = unit::<AccUnit>(acc_unit, "accelerometer", "mps2, g")?.to_internal();

@@ -44,8 +44,9 @@ def test_simulate_writes_the_clis_file(tmp_path, cli):
          ["--sensor-to-ankle", "0.3", "--sensor-to-ankle-right", "0.2"]),
         ({"model": "cabscs-sm-analytic", "paretic": "right"},
          ["--model", "cabscs-sm-analytic", "--paretic", "right"]),
+        ({"strides_3d": True}, ["--strides-3d"]),
     ],
-    ids=["defaults", "zero-velocity", "cabgcs-paretic", "sensor-to-ankle", "analytic"],
+    ids=["defaults", "zero-velocity", "cabgcs-paretic", "sensor-to-ankle", "analytic", "strides-3d"],
 )
 def test_simulated_walk(walk, cli, kwargs, args):
     same_as_cli(cli, shankgait.analyze(walk, **kwargs), str(walk), *args)

@@ -84,6 +84,15 @@ struct Choices {
     /// Bias direction assumed by the cabscs-sm models.
     #[arg(long, default_value_t = BiasHypothesis::default())]
     bias: BiasHypothesis,
+    /// Integrate each stride in 3-D (the gyro's full orientation, 3-D
+    /// pendulum references) instead of in the sagittal plane. Off by
+    /// default: on simulated free living it brings turning strides from
+    /// 2.5-6.7 % to 0.9-1.7 % speed error, but it reads real treadmill
+    /// strides -0.3 to +1.2 % faster at 1.2-1.6 m/s and moves 4 of 10
+    /// trials' SLR out of 1 ± 0.03 (docs/accuracy.md §2). Needs --model
+    /// cabgcs, cabscs or cabscs-sm-numeric with --bias shank-axis.
+    #[arg(long)]
+    strides_3d: bool,
     /// The paretic side: makes SLR paretic / non-paretic.
     #[arg(long)]
     paretic: Option<Leg>,
@@ -117,6 +126,7 @@ impl Choices {
             },
             model: self.model,
             bias: self.bias,
+            three_d_strides: self.strides_3d,
             paretic: self.paretic,
             mounting: LegPair {
                 left: self.mounting_left.clone(),
@@ -295,8 +305,16 @@ fn text_report(result: &AnalysisResult) -> String {
         let s = &r.summary;
         let rejected = r.strides.iter().filter(|st| !st.valid).count();
         out += &format!(
-            "{leg} leg ({}; {} Hz; L = {} m; model {})\n",
-            r.source, r.sample_rate_hz, r.sensor_to_ankle_m, r.model
+            "{leg} leg ({}; {} Hz; L = {} m; model {}{})\n",
+            r.source,
+            r.sample_rate_hz,
+            r.sensor_to_ankle_m,
+            r.model,
+            if r.three_d_strides {
+                ", 3-D strides"
+            } else {
+                ""
+            }
         );
         out += &format!("  mounting        {}\n", r.mounting.description);
         out += &format!(
