@@ -175,6 +175,7 @@ fn main() {
         "pendulum boundary conditions at the shank-vertical instant (thesis)",
         &|o| o.pendulum_reference = PendulumReference::Instant,
     );
+    with("3-D strides (stride3d)", &|o| o.three_d_strides = true);
     with("all thesis choices together", &|o| {
         o.gaps.stride_shape = false;
         o.bias = BiasHypothesis::EqualAxes;

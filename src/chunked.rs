@@ -772,6 +772,7 @@ impl BlockLeg {
             sensor_to_ankle_m: stride_options.sensor_to_ankle_m,
             ankle: self.ankle.take(),
             model: options.model.to_string(),
+            three_d_strides: options.three_d_strides,
             summary,
             mounting: mounting_report(self.mounting_found.as_ref().unwrap_or(&mounting)),
             gaps: std::mem::take(&mut self.gaps),

@@ -20,7 +20,7 @@
 //! | zero-phase Butterworth conditioning | [`filter`] |
 //! | sensor-to-shank alignment | [`alignment`] |
 //! | gait events and stride segmentation | [`events`] |
-//! | per-stride integration | [`stride`] |
+//! | per-stride integration | [`stride`], in 3-D [`stride3d`] |
 //! | the ankle found from the data (foot-flat lever-arm fit) | [`ankle`] |
 //! | one stride's measurement and marks | [`measure`], [`activity`] |
 //! | sensor-error models | [`error_models`] |
@@ -67,6 +67,7 @@ pub mod simulator;
 pub mod stats;
 pub mod streaming;
 pub mod stride;
+pub mod stride3d;
 pub mod trial;
 pub mod walk;
 pub mod wear;

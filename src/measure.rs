@@ -100,6 +100,7 @@ fn still_spans(
 /// errors. Not fitted: 0.03, 0.06 and 0.1 s were measured (docs/accuracy.md
 /// §7) and the round figure kept.
 pub const STANCE_REFERENCE_MAX_S: f64 = 0.1;
+use crate::stride3d::{estimate_stride_3d, Stride3dSignals};
 
 pub(crate) fn stride_signals<'a>(
     signals: &'a SagittalSignals,
@@ -150,20 +151,41 @@ pub(crate) fn stride_options(leg: Leg, options: &AnalysisOptions) -> StrideOptio
         bias: options.bias,
         remove_angle_drift: options.remove_angle_drift,
         pendulum_reference: options.pendulum_reference,
+        three_d: options.three_d_strides,
     }
 }
 
 /// The signals the per-stride integration works on: `raw` low-passed at
-/// the integration cut-off (thesis 5.2.3), or as is without one.
-pub(crate) fn integration_signals(
+/// the integration cut-offs of `options.filters` (thesis 5.2.3), or as is
+/// without one; the 3-D channels too when `options.three_d_strides`. What
+/// every analysis hands [`crate::stride`] and [`crate::stride3d`], public
+/// so that a diagnosis can measure its own features on the same samples.
+pub fn integration_signals(
     raw: &SagittalSignals,
     options: &AnalysisOptions,
 ) -> Result<SagittalSignals> {
     let (filters, fs) = (&options.filters, raw.sample_rate_hz);
+    // The 3-D channels take the same cut-offs when a 3-D stride uses them.
+    let known = raw.off_plane_rps.len() == raw.len() && raw.acc_z_mps2.len() == raw.len();
+    let (off_plane_rps, acc_z_mps2) = if options.three_d_strides && known && !raw.is_empty() {
+        let about = |i: usize| -> Vec<f64> { raw.off_plane_rps.iter().map(|r| r[i]).collect() };
+        let (t, n) = (
+            low_pass(&about(0), filters.integration_gyro_hz, fs)?,
+            low_pass(&about(1), filters.integration_gyro_hz, fs)?,
+        );
+        (
+            t.into_iter().zip(n).map(|(t, n)| [t, n]).collect(),
+            low_pass(&raw.acc_z_mps2, filters.integration_acc_hz, fs)?,
+        )
+    } else {
+        (raw.off_plane_rps.clone(), raw.acc_z_mps2.clone())
+    };
     Ok(SagittalSignals {
         omega_rps: low_pass(&raw.omega_rps, filters.integration_gyro_hz, fs)?,
         acc_t_mps2: low_pass(&raw.acc_t_mps2, filters.integration_acc_hz, fs)?,
         acc_n_mps2: low_pass(&raw.acc_n_mps2, filters.integration_acc_hz, fs)?,
+        off_plane_rps,
+        acc_z_mps2,
         ..raw.clone()
     })
 }
@@ -187,9 +209,26 @@ pub(crate) fn measure_stride(
         .and_then(|off_plane| {
             activity::heading_change_rad(signals.omega_rps, off_plane, signals.dt_s)
         });
-    let estimate = match &events.rejection {
-        Some(reason) => Err(reason.to_string()),
-        None => {
+    let range = events.start..=events.end;
+    let three_d = match (
+        integration.off_plane_rps.get(range.clone()),
+        integration.acc_z_mps2.get(range),
+    ) {
+        (Some(off_plane_rps), Some(acc_z_mps2)) if options.three_d => Some(Stride3dSignals {
+            sagittal: signals,
+            off_plane_rps,
+            acc_z_mps2,
+        }),
+        _ => None,
+    };
+    let estimate = match (&events.rejection, three_d) {
+        (Some(reason), _) => Err(reason.to_string()),
+        // A 3-D stride's displacement is already its chord; its pendulum
+        // references are taken at the instants.
+        (None, Some(three_d)) => {
+            estimate_stride_3d(&three_d, options).map_err(|e| format!("estimation failed: {e}"))
+        }
+        (None, None) => {
             estimate_stride_over_stance(&stance_signals(integration, events, spans), options, spans)
                 .map(|estimate| match heading_change_rad {
                     Some(change) => along_heading(estimate, change),

@@ -138,6 +138,10 @@ pub struct AnalysisOptions {
     /// ([`StrideOptions::pendulum_reference`],
     /// [`crate::stride::estimate_stride_over_stance`], docs/accuracy.md §7).
     pub pendulum_reference: PendulumReference,
+    /// Integrate each stride in 3-D ([`crate::stride3d`],
+    /// [`StrideOptions::three_d`]); off by default. Needs `cabgcs`, `cabscs`
+    /// or `cabscs-sm-numeric` with the shank-axis bias.
+    pub three_d_strides: bool,
     /// Makes SLR paretic / non-paretic.
     pub paretic: Option<Leg>,
     pub filters: FilterSettings,
@@ -168,6 +172,7 @@ impl Default for AnalysisOptions {
             bias: BiasHypothesis::default(),
             remove_angle_drift: StrideOptions::default().remove_angle_drift,
             pendulum_reference: StrideOptions::default().pendulum_reference,
+            three_d_strides: StrideOptions::default().three_d,
             paretic: None,
             filters: FilterSettings::default(),
             events: EventParams::default(),
@@ -208,6 +213,9 @@ impl AnalysisOptions {
         self.activity.validate()?;
         self.bouts.validate()?;
         self.wear.validate()?;
+        if self.three_d_strides {
+            crate::stride3d::check_supported(self.model, self.bias)?;
+        }
         for leg in Leg::BOTH {
             let l = *self.sensor_to_ankle_m.get(leg);
             if !(l.is_finite() && l > 0.0 && l < 1.0) {

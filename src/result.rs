@@ -157,6 +157,11 @@ pub struct LegResult {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ankle: Option<AnkleReport>,
     pub model: String,
+    /// Whether the strides were integrated in 3-D
+    /// (`AnalysisOptions::three_d_strides`, the command line's
+    /// `--strides-3d`) rather than in the sagittal plane.
+    #[serde(default)]
+    pub three_d_strides: bool,
     pub strides: Vec<StrideResult>,
     pub summary: LegSummary,
     pub mounting: MountingReport,

@@ -15,6 +15,9 @@ use shankgait::streaming::{
 };
 use shankgait::{ImuRecording, Leg};
 
+#[path = "support/datasets.rs"]
+mod datasets;
+
 /// Streams both legs, interleaved in random chunks of 1 to `max_chunk`
 /// samples, and returns the strides with the options batch must use.
 fn stream(
@@ -23,7 +26,24 @@ fn stream(
     max_chunk: usize,
     seed: u64,
 ) -> (Vec<FinishedStride>, AnalysisOptions) {
-    let mut live = StreamingAnalyzer::new(AnalysisOptions::default(), streaming).unwrap();
+    stream_with(
+        AnalysisOptions::default(),
+        recordings,
+        streaming,
+        max_chunk,
+        seed,
+    )
+}
+
+/// [`stream`] with analysis options.
+fn stream_with(
+    options: AnalysisOptions,
+    recordings: &[(Leg, Vec<ImuSample>)],
+    streaming: StreamingOptions,
+    max_chunk: usize,
+    seed: u64,
+) -> (Vec<FinishedStride>, AnalysisOptions) {
+    let mut live = StreamingAnalyzer::new(options, streaming).unwrap();
     let mut rng = StdRng::seed_from_u64(seed);
     let mut next = vec![0usize; recordings.len()];
     let mut strides = Vec::new();
@@ -622,25 +642,13 @@ fn two_device_clocks_share_the_host_axis() {
 /// differing decisions are counted.
 #[test]
 fn real_treadmill_recordings_streamed_match_batch() {
-    use shankgait::evaluation::{movingreality_trials, shared_data_dir};
-    use shankgait::pipeline::{read_inputs, InputFile, Inputs};
-    let dir = shared_data_dir()
-        .expect("shared/data beside the repository (or SHANKGAIT_DATA)")
-        .join("movingreality");
+    use shankgait::evaluation::movingreality_trials;
+    let dir = datasets::movingreality_dir()
+        .expect("shared/data beside the repository (or SHANKGAIT_DATA)");
     let (mut strides, mut decided_otherwise, mut early, mut early_equal) = (0, 0, 0, 0);
     let (mut final_latencies_s, mut early_latencies_s) = (Vec::new(), Vec::new());
     for trial in movingreality_trials(&dir).expect("manifest.json") {
-        let path = dir.join(&trial.file);
-        let bytes = shankgait::io::read_file(&path).unwrap();
-        let name = path.display().to_string();
-        let inputs = Inputs {
-            two_leg: Some(InputFile {
-                name: &name,
-                bytes: &bytes,
-            }),
-            ..Default::default()
-        };
-        let legs = read_inputs(&inputs, None).unwrap();
+        let legs = datasets::treadmill_legs(&dir, &trial);
         let samples: Vec<(Leg, Vec<ImuSample>)> = legs
             .iter()
             .map(|(leg, _, recording)| (*leg, ImuSample::from_recording(recording)))
@@ -737,4 +745,48 @@ fn real_treadmill_recordings_streamed_match_batch() {
          provisional {early_median:.2} s (worst {early_worst:.2} s), {early_equal} of {early} \
          equal to batch"
     );
+}
+
+#[test]
+fn three_d_strides_streamed_equal_batch() {
+    // The 3-D strides (`three_d_strides`) take two more filtered channels
+    // through the same windows; the live estimator must still give batch's
+    // final strides, and the option must change them.
+    let legs = recordings(&realistic_walk(1, 20), None);
+    let samples: Vec<(Leg, Vec<ImuSample>)> = legs
+        .iter()
+        .map(|(leg, recording)| (*leg, ImuSample::from_recording(recording)))
+        .collect();
+    let named: Vec<(Leg, String, ImuRecording)> = legs
+        .iter()
+        .map(|(leg, recording)| (*leg, leg.to_string(), recording.clone()))
+        .collect();
+    let options = AnalysisOptions {
+        three_d_strides: true,
+        ..AnalysisOptions::default()
+    };
+    let (streamed, batch_options) =
+        stream_with(options, &samples, StreamingOptions::default(), 40, 11);
+    assert!(batch_options.three_d_strides);
+    let batch = analyze_recordings(&named, &batch_options, &mut |_| {}).unwrap();
+    let sagittal = analyze_recordings(
+        &named,
+        &AnalysisOptions {
+            three_d_strides: false,
+            ..batch_options.clone()
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    for (leg, _) in &legs {
+        let theirs = &batch.result.legs.get(*leg).unwrap().strides;
+        assert_same(*leg, &finals_of(&streamed, *leg), theirs);
+        let plane = &sagittal.result.legs.get(*leg).unwrap().strides;
+        let changed = theirs
+            .iter()
+            .zip(plane)
+            .filter(|(a, b)| a.speed_mps.is_some() && a.speed_mps != b.speed_mps)
+            .count();
+        assert!(changed > 0, "{leg}: the 3-D option changed no stride");
+    }
 }

@@ -149,6 +149,7 @@ fn options(
     mapping_name: &str,
     mounting_left: Option<String>,
     mounting_right: Option<String>,
+    strides_3d: bool,
 ) -> Result<AnalysisOptions, Error> {
     let model = match model {
         Some(name) => ErrorModel::from_str(name).map_err(Error::Option)?,
@@ -175,6 +176,7 @@ fn options(
         pendulum_reference,
         model,
         bias,
+        three_d_strides: strides_3d,
         paretic,
         mounting: LegPair {
             left: mounting_left,
@@ -210,7 +212,7 @@ fn result_json(result: &shankgait::result::AnalysisResult) -> Result<String, Err
     ankle_from_data=false, pendulum_reference=None,
     model=None, bias=None, paretic=None,
     mapping_json=None, mapping_name="mapping",
-    mounting_left=None, mounting_right=None,
+    mounting_left=None, mounting_right=None, strides_3d=false,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn analyze_files(
@@ -230,6 +232,7 @@ fn analyze_files(
     mapping_name: &str,
     mounting_left: Option<String>,
     mounting_right: Option<String>,
+    strides_3d: bool,
 ) -> PyResult<String> {
     let options = options(
         sensor_to_ankle_m,
@@ -244,6 +247,7 @@ fn analyze_files(
         mapping_name,
         mounting_left,
         mounting_right,
+        strides_3d,
     )
     .map_err(|e| to_py_err(py, e))?;
     let files: Vec<(Option<Leg>, String)> = [
@@ -317,7 +321,7 @@ type ArrayLeg<'py> = (
     sensor_to_ankle_m=None, sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
     ankle_from_data=false, pendulum_reference=None,
     model=None, bias=None, paretic=None,
-    mounting_left=None, mounting_right=None,
+    mounting_left=None, mounting_right=None, strides_3d=false,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn analyze_arrays(
@@ -336,6 +340,7 @@ fn analyze_arrays(
     paretic: Option<&str>,
     mounting_left: Option<String>,
     mounting_right: Option<String>,
+    strides_3d: bool,
 ) -> PyResult<String> {
     let prepared = (|| -> Result<_, Error> {
         let options = options(
@@ -351,6 +356,7 @@ fn analyze_arrays(
             "mapping",
             mounting_left,
             mounting_right,
+            strides_3d,
         )?;
         let time_unit: TimeUnit = unit(time_unit, "time", "s, ms, us")?;
         let acc_scale = unit::<AccUnit>(acc_unit, "accelerometer", "mps2, g")?.to_internal();

@@ -47,9 +47,10 @@ def test_simulate_writes_the_clis_file(tmp_path, cli):
         ({"ankle_from_data": True, "sensor_to_ankle_right_m": 0.2},
          ["--ankle-from-data", "--sensor-to-ankle-right", "0.2"]),
         ({"pendulum_reference": "instant"}, ["--pendulum-reference", "instant"]),
+        ({"strides_3d": True}, ["--strides-3d"]),
     ],
     ids=["defaults", "zero-velocity", "cabgcs-paretic", "sensor-to-ankle", "analytic",
-         "ankle-from-data", "instant"],
+         "ankle-from-data", "instant", "strides-3d"],
 )
 def test_simulated_walk(walk, cli, kwargs, args):
     same_as_cli(cli, shankgait.analyze(walk, **kwargs), str(walk), *args)
