@@ -27,10 +27,17 @@ export interface AnalysisOptions {
    */
   ankle_from_data?: { left?: boolean; right?: boolean };
   /**
-   * Average the pendulum boundary conditions over the foot flat next to each
-   * shank-vertical instant (at most 0.1 s) instead of the instant (default false).
+   * Where the pendulum boundary conditions are taken: 'centred' (default)
+   * averages over the foot flat centred on each shank-vertical instant (at
+   * most 0.1 s), 'after-before' after the opening and before the closing
+   * instant, 'instant' the instant alone (the thesis). docs/accuracy.md §7.
    */
-  stance_reference?: boolean;
+  pendulum_reference?: 'centred' | 'after-before' | 'instant';
+  /**
+   * Integrate each stride in 3-D with the gyro's full orientation (default
+   * false; needs cabgcs, cabscs or cabscs-sm-numeric with the shank-axis bias).
+   */
+  three_d_strides?: boolean;
   /** Error model (default 'cabscs-sm-numeric'). */
   model?: ErrorModel;
   /** Bias direction assumed by the cabscs-sm models (default 'shank-axis'). */
@@ -195,6 +202,8 @@ export interface LegResult {
   sensor_to_ankle_m: number;
   ankle?: AnkleReport;
   model: string;
+  /** Whether the strides were integrated in 3-D (`options.three_d_strides`). */
+  three_d_strides?: boolean;
   strides: Stride[];
   summary: LegSummary;
   mounting: { tangential: number[]; normal: number[]; sagittal: number[]; gravity_source: string; description: string };

@@ -78,7 +78,10 @@ pub struct StrideOptions {
     /// off-plane channels are known, instead of in the sagittal plane. Off
     /// by default (`docs/accuracy.md`, "3-D strides": it recovers the
     /// simulator's out-of-plane motion and turns, but changes the real
-    /// treadmill strides by −0.3 … +1.2 % at speed and worsens their SLR).
+    /// treadmill strides by −0.3 … +1.2 % at speed against the sagittal
+    /// integration with the same instant references, and worsens their
+    /// SLR). Its references are at the instants whatever
+    /// [`StrideOptions::pendulum_reference`] says.
     /// Read by the stride measurement, not by
     /// [`estimate_stride`], which is the sagittal method.
     pub three_d: bool,

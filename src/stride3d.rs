@@ -49,8 +49,12 @@
 //! (4.2 % with the motion exaggerated) and this one 0.02 %; turning
 //! strides of simulated free-living days are 0.9–1.7 % off instead of
 //! 2.5–6.7 %; on the treadmill recordings it reads −0.3 … +1.2 % faster
-//! at 1.2–1.6 m/s (+2 … +7 % at 0.4 m/s), which is not what separates
+//! at 1.2–1.6 m/s (+2 … +7 % at 0.4 m/s) than the sagittal integration
+//! with the same references at the instants, which is not what separates
 //! people, and moves four trials' SLR out of ±0.03 (`docs/accuracy.md`).
+//! Its pendulum references are at the instants, so against the sagittal
+//! default (references centred over foot flat) its treadmill bias is
+//! +0.064 / +0.054 m/s instead of +0.031 / +0.030.
 
 use nalgebra::{Matrix2, Matrix3, Rotation3, Vector2, Vector3};
 

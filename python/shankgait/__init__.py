@@ -370,8 +370,10 @@ def analyze(
       plane, as the CLI's ``--strides-3d``; each leg's result says which
       (``three_d_strides``). Off by default: on simulated free living it
       brings turning strides from 2.5–6.7 % to 0.9–1.7 % speed error, but
-      it reads real treadmill strides −0.3 … +1.2 % faster at 1.2–1.6 m/s
-      and moves 4 of 10 trials' SLR out of 1 ± 0.03 (docs/accuracy.md §2).
+      its references are at the instants (not ``pendulum_reference``), so
+      real treadmill strides read as with ``"instant"`` (bias +0.06 m/s
+      against +0.03), and 4 of 10 trials' SLR leave 1 ± 0.03
+      (docs/accuracy.md §2).
       Needs ``model`` ``cabgcs``, ``cabscs`` or ``cabscs-sm-numeric`` with
       ``bias="shank-axis"``.
 

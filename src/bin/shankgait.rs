@@ -99,9 +99,10 @@ struct Choices {
     /// Integrate each stride in 3-D (the gyro's full orientation, 3-D
     /// pendulum references) instead of in the sagittal plane. Off by
     /// default: on simulated free living it brings turning strides from
-    /// 2.5-6.7 % to 0.9-1.7 % speed error, but it reads real treadmill
-    /// strides -0.3 to +1.2 % faster at 1.2-1.6 m/s and moves 4 of 10
-    /// trials' SLR out of 1 ± 0.03 (docs/accuracy.md §2). Needs --model
+    /// 2.5-6.7 % to 0.9-1.7 % speed error, but its references are at the
+    /// instants (not --pendulum-reference), so real treadmill strides read
+    /// as with the instant (bias +0.06 m/s against +0.03), and 4 of 10
+    /// trials' SLR leave 1 ± 0.03 (docs/accuracy.md §2). Needs --model
     /// cabgcs, cabscs or cabscs-sm-numeric with --bias shank-axis.
     #[arg(long)]
     strides_3d: bool,
