@@ -384,26 +384,27 @@ def analyze(
     """
     given = [(None, file), ("left", left), ("right", right)]
     given = [(leg, value) for leg, value in given if value is not None]
-    common: Dict[str, Any] = dict(
-        sensor_to_ankle_m=None if sensor_to_ankle_m is None else float(sensor_to_ankle_m),
-        sensor_to_ankle_left_m=sensor_to_ankle_left_m,
-        sensor_to_ankle_right_m=sensor_to_ankle_right_m,
-        ankle_from_data=bool(ankle_from_data),
-        pendulum_reference=pendulum_reference,
-        model=model,
-        bias=bias,
-        paretic=paretic,
-        mounting_left=mounting_left,
-        mounting_right=mounting_right,
-        strides_3d=bool(strides_3d),
-    )
+    # Every option every input takes, all keys present (the core's Choices).
+    common: _core.Choices = {
+        "sensor_to_ankle_m": None if sensor_to_ankle_m is None else float(sensor_to_ankle_m),
+        "sensor_to_ankle_left_m": sensor_to_ankle_left_m,
+        "sensor_to_ankle_right_m": sensor_to_ankle_right_m,
+        "ankle_from_data": bool(ankle_from_data),
+        "pendulum_reference": pendulum_reference,
+        "model": model,
+        "bias": bias,
+        "paretic": paretic,
+        "mounting_left": mounting_left,
+        "mounting_right": mounting_right,
+        "strides_3d": bool(strides_3d),
+    }
     if all(_is_path(value) for _, value in given):
         mapping_json, mapping_name = _mapping(mapping)
         paths = {("file" if leg is None else leg): os.fspath(v) for leg, v in given}  # type: ignore[arg-type]
         return Result(
             _core.analyze_files(
-                paths.get("file"), paths.get("left"), paths.get("right"),
-                mapping_json=mapping_json, mapping_name=mapping_name, **common,
+                paths.get("file"), paths.get("left"), paths.get("right"), common,
+                mapping_json=mapping_json, mapping_name=mapping_name,
             )
         )
     if any(_is_path(value) for _, value in given):
@@ -439,7 +440,7 @@ def analyze(
         _core.analyze_arrays(
             # tobytes() is row-major whatever the memory order.
             [(leg, name, t.tobytes(), a.tobytes(), g.tobytes()) for leg, name, t, a, g in legs],
-            time_unit=tu, acc_unit=au, gyr_unit=gu, **common,
+            common, time_unit=tu, acc_unit=au, gyr_unit=gu,
         )
     )
 

@@ -4,7 +4,7 @@ Use the package's functions (``shankgait.analyze`` …); these are their
 thin native halves, returning the CLI's JSON text.
 """
 
-from typing import List, Optional, Tuple
+from typing import List, Optional, Tuple, TypedDict
 
 __version__: str
 DEFAULT_SENSOR_TO_ANKLE_M: float
@@ -33,42 +33,36 @@ class OptionError(ShankgaitError):
     """An option given by the caller is out of range or unknown."""
     reason: str
 
+class Choices(TypedDict):
+    """The options every input takes, every key present (``None`` when not given)."""
+    sensor_to_ankle_m: Optional[float]
+    sensor_to_ankle_left_m: Optional[float]
+    sensor_to_ankle_right_m: Optional[float]
+    ankle_from_data: bool
+    pendulum_reference: Optional[str]
+    model: Optional[str]
+    bias: Optional[str]
+    paretic: Optional[str]
+    mounting_left: Optional[str]
+    mounting_right: Optional[str]
+    strides_3d: bool
+
 def analyze_files(
-    file: Optional[str] = None,
-    left: Optional[str] = None,
-    right: Optional[str] = None,
+    file: Optional[str],
+    left: Optional[str],
+    right: Optional[str],
+    choices: Choices,
     *,
-    sensor_to_ankle_m: Optional[float] = None,
-    sensor_to_ankle_left_m: Optional[float] = None,
-    sensor_to_ankle_right_m: Optional[float] = None,
-    ankle_from_data: bool = False,
-    pendulum_reference: Optional[str] = None,
-    model: Optional[str] = None,
-    bias: Optional[str] = None,
-    paretic: Optional[str] = None,
     mapping_json: Optional[str] = None,
     mapping_name: str = "mapping",
-    mounting_left: Optional[str] = None,
-    mounting_right: Optional[str] = None,
-    strides_3d: bool = False,
 ) -> str: ...
 def analyze_arrays(
     legs: List[Tuple[str, str, bytes, bytes, bytes]],
+    choices: Choices,
     *,
     time_unit: str = "s",
     acc_unit: str = "mps2",
     gyr_unit: str = "dps",
-    sensor_to_ankle_m: Optional[float] = None,
-    sensor_to_ankle_left_m: Optional[float] = None,
-    sensor_to_ankle_right_m: Optional[float] = None,
-    ankle_from_data: bool = False,
-    pendulum_reference: Optional[str] = None,
-    model: Optional[str] = None,
-    bias: Optional[str] = None,
-    paretic: Optional[str] = None,
-    mounting_left: Optional[str] = None,
-    mounting_right: Optional[str] = None,
-    strides_3d: bool = False,
 ) -> str: ...
 def simulate_walk(
     out: str,

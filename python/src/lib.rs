@@ -133,67 +133,73 @@ fn file_error(file: &str, error: std::io::Error) -> Error {
     }
 }
 
-/// The analysis options from the CLI's choices (`Choices::options` in the
-/// CLI): the same defaults, the same overrides.
-#[allow(clippy::too_many_arguments)]
-fn options(
+/// The analysis choices common to every input, as `shankgait.analyze`
+/// hands them over (a dict with every key; `None` for an option not
+/// given): the CLI's `Choices`, with the same defaults and overrides.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+struct Choices {
     sensor_to_ankle_m: Option<f64>,
     sensor_to_ankle_left_m: Option<f64>,
     sensor_to_ankle_right_m: Option<f64>,
     ankle_from_data: bool,
-    pendulum_reference: Option<&str>,
-    model: Option<&str>,
-    bias: Option<&str>,
-    paretic: Option<&str>,
-    mapping_json: Option<&str>,
-    mapping_name: &str,
+    pendulum_reference: Option<String>,
+    model: Option<String>,
+    bias: Option<String>,
+    paretic: Option<String>,
     mounting_left: Option<String>,
     mounting_right: Option<String>,
     strides_3d: bool,
-) -> Result<AnalysisOptions, Error> {
-    let model = match model {
-        Some(name) => ErrorModel::from_str(name).map_err(Error::Option)?,
-        None => ErrorModel::default(),
-    };
-    let bias = match bias {
-        Some(name) => BiasHypothesis::from_str(name).map_err(Error::Option)?,
-        None => BiasHypothesis::default(),
-    };
-    let pendulum_reference = match pendulum_reference {
-        Some(name) => PendulumReference::from_str(name).map_err(Error::Option)?,
-        None => PendulumReference::default(),
-    };
-    let paretic = paretic
-        .map(|name| Leg::from_str(name).map_err(|e| Error::Option(format!("paretic: {e}"))))
-        .transpose()?;
-    let mapping = mapping_json
-        .map(|json| {
-            serde_json::from_str::<ColumnMapping>(json)
-                .map_err(|e| Error::Option(format!("{mapping_name}: {e}")))
-        })
-        .transpose()?;
-    let mut options = AnalysisOptions {
-        pendulum_reference,
-        model,
-        bias,
-        three_d_strides: strides_3d,
-        paretic,
-        mounting: LegPair {
-            left: mounting_left,
-            right: mounting_right,
-        },
-        mapping,
-        ..AnalysisOptions::default()
-    };
-    options.choose_sensor_to_ankle(
-        sensor_to_ankle_m,
-        LegPair {
-            left: sensor_to_ankle_left_m,
-            right: sensor_to_ankle_right_m,
-        },
-        ankle_from_data,
-    );
-    Ok(options)
+}
+
+/// A named choice (`model`, `bias`, …) parsed, or its default when not given.
+fn named<T: FromStr<Err = String> + Default>(name: Option<&str>) -> Result<T, Error> {
+    name.map_or(Ok(T::default()), |name| {
+        T::from_str(name).map_err(Error::Option)
+    })
+}
+
+impl Choices {
+    /// The analysis options, with the file mapping (JSON text; `mapping_name`
+    /// names it in errors) when the input is a file.
+    fn options(
+        self,
+        mapping_json: Option<&str>,
+        mapping_name: &str,
+    ) -> Result<AnalysisOptions, Error> {
+        let paretic = self
+            .paretic
+            .map(|name| Leg::from_str(&name).map_err(|e| Error::Option(format!("paretic: {e}"))))
+            .transpose()?;
+        let mapping = mapping_json
+            .map(|json| {
+                serde_json::from_str::<ColumnMapping>(json)
+                    .map_err(|e| Error::Option(format!("{mapping_name}: {e}")))
+            })
+            .transpose()?;
+        let mut options = AnalysisOptions {
+            pendulum_reference: named::<PendulumReference>(self.pendulum_reference.as_deref())?,
+            model: named::<ErrorModel>(self.model.as_deref())?,
+            bias: named::<BiasHypothesis>(self.bias.as_deref())?,
+            three_d_strides: self.strides_3d,
+            paretic,
+            mounting: LegPair {
+                left: self.mounting_left,
+                right: self.mounting_right,
+            },
+            mapping,
+            ..AnalysisOptions::default()
+        };
+        options.choose_sensor_to_ankle(
+            self.sensor_to_ankle_m,
+            LegPair {
+                left: self.sensor_to_ankle_left_m,
+                right: self.sensor_to_ankle_right_m,
+            },
+            self.ankle_from_data,
+        );
+        Ok(options)
+    }
 }
 
 /// The result as `shankgait analyze --format json` prints it (without the
@@ -206,50 +212,19 @@ fn result_json(result: &shankgait::result::AnalysisResult) -> Result<String, Err
 /// size in bounded memory), exactly as `shankgait analyze [FILE] [--left
 /// FILE] [--right FILE]` does; returns the JSON text it prints.
 #[pyfunction]
-#[pyo3(signature = (
-    file=None, left=None, right=None, *,
-    sensor_to_ankle_m=None, sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
-    ankle_from_data=false, pendulum_reference=None,
-    model=None, bias=None, paretic=None,
-    mapping_json=None, mapping_name="mapping",
-    mounting_left=None, mounting_right=None, strides_3d=false,
-))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (file, left, right, choices, *, mapping_json=None, mapping_name="mapping"))]
 fn analyze_files(
     py: Python<'_>,
     file: Option<String>,
     left: Option<String>,
     right: Option<String>,
-    sensor_to_ankle_m: Option<f64>,
-    sensor_to_ankle_left_m: Option<f64>,
-    sensor_to_ankle_right_m: Option<f64>,
-    ankle_from_data: bool,
-    pendulum_reference: Option<&str>,
-    model: Option<&str>,
-    bias: Option<&str>,
-    paretic: Option<&str>,
+    choices: Choices,
     mapping_json: Option<&str>,
     mapping_name: &str,
-    mounting_left: Option<String>,
-    mounting_right: Option<String>,
-    strides_3d: bool,
 ) -> PyResult<String> {
-    let options = options(
-        sensor_to_ankle_m,
-        sensor_to_ankle_left_m,
-        sensor_to_ankle_right_m,
-        ankle_from_data,
-        pendulum_reference,
-        model,
-        bias,
-        paretic,
-        mapping_json,
-        mapping_name,
-        mounting_left,
-        mounting_right,
-        strides_3d,
-    )
-    .map_err(|e| to_py_err(py, e))?;
+    let options = choices
+        .options(mapping_json, mapping_name)
+        .map_err(|e| to_py_err(py, e))?;
     let files: Vec<(Option<Leg>, String)> = [
         (None, file),
         (Some(Leg::Left), left),
@@ -316,48 +291,17 @@ type ArrayLeg<'py> = (
 /// in memory. Units are converted here with the factors the file reader
 /// uses (conventions §2: m/s², deg/s, s).
 #[pyfunction]
-#[pyo3(signature = (
-    legs, *, time_unit="s", acc_unit="mps2", gyr_unit="dps",
-    sensor_to_ankle_m=None, sensor_to_ankle_left_m=None, sensor_to_ankle_right_m=None,
-    ankle_from_data=false, pendulum_reference=None,
-    model=None, bias=None, paretic=None,
-    mounting_left=None, mounting_right=None, strides_3d=false,
-))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (legs, choices, *, time_unit="s", acc_unit="mps2", gyr_unit="dps"))]
 fn analyze_arrays(
     py: Python<'_>,
     legs: Vec<ArrayLeg<'_>>,
+    choices: Choices,
     time_unit: &str,
     acc_unit: &str,
     gyr_unit: &str,
-    sensor_to_ankle_m: Option<f64>,
-    sensor_to_ankle_left_m: Option<f64>,
-    sensor_to_ankle_right_m: Option<f64>,
-    ankle_from_data: bool,
-    pendulum_reference: Option<&str>,
-    model: Option<&str>,
-    bias: Option<&str>,
-    paretic: Option<&str>,
-    mounting_left: Option<String>,
-    mounting_right: Option<String>,
-    strides_3d: bool,
 ) -> PyResult<String> {
     let prepared = (|| -> Result<_, Error> {
-        let options = options(
-            sensor_to_ankle_m,
-            sensor_to_ankle_left_m,
-            sensor_to_ankle_right_m,
-            ankle_from_data,
-            pendulum_reference,
-            model,
-            bias,
-            paretic,
-            None,
-            "mapping",
-            mounting_left,
-            mounting_right,
-            strides_3d,
-        )?;
+        let options = choices.options(None, "mapping")?;
         let time_unit: TimeUnit = unit(time_unit, "time", "s, ms, us")?;
         let acc_scale = unit::<AccUnit>(acc_unit, "accelerometer", "mps2, g")?.to_internal();
         let gyr_scale = unit::<GyroUnit>(gyr_unit, "gyroscope", "dps, rps")?.to_internal();
