@@ -400,8 +400,8 @@ impl Mounting {
     }
 
     /// The recording's sagittal-plane signals in this mounting: ω in rad/s
-    /// (the recording's gyro is in deg/s), a_t and a_n in m/s². Gaps are
-    /// carried over.
+    /// (the recording's gyro is in deg/s), a_t and a_n in m/s², and the
+    /// out-of-plane rates and medio-lateral force. Gaps are carried over.
     ///
     /// ```
     /// use shankgait::alignment::Mounting;
@@ -415,6 +415,17 @@ impl Mounting {
     /// assert_eq!((s.acc_t_mps2[0], s.acc_n_mps2[0]), (0.0, 9.81));
     /// ```
     pub fn project(&self, recording: &UniformRecording) -> SagittalSignals {
+        self.project_channels(recording, true)
+    }
+
+    /// [`Mounting::project`], with the medio-lateral force only when
+    /// `medio_lateral` (only a 3-D stride reads it, [`crate::stride3d`]):
+    /// leaving it out saves 8 bytes a sample in every copy of the signals.
+    pub fn project_channels(
+        &self,
+        recording: &UniformRecording,
+        medio_lateral: bool,
+    ) -> SagittalSignals {
         let t = Vector3::from(self.tangential);
         let n = Vector3::from(self.normal);
         let z = Vector3::from(self.sagittal);
@@ -444,11 +455,15 @@ impl Mounting {
                     [g.dot(&t).to_radians(), g.dot(&n).to_radians()]
                 })
                 .collect(),
-            acc_z_mps2: recording
-                .acc_mps2
-                .iter()
-                .map(|a| Vector3::from(*a).dot(&z))
-                .collect(),
+            acc_z_mps2: if medio_lateral {
+                recording
+                    .acc_mps2
+                    .iter()
+                    .map(|a| Vector3::from(*a).dot(&z))
+                    .collect()
+            } else {
+                Vec::new()
+            },
             gaps: recording.gaps.clone(),
         }
     }

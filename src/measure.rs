@@ -165,7 +165,11 @@ pub fn integration_signals(
     options: &AnalysisOptions,
 ) -> Result<SagittalSignals> {
     let (filters, fs) = (&options.filters, raw.sample_rate_hz);
-    // The 3-D channels take the same cut-offs when a 3-D stride uses them.
+    // The 3-D channels take the same cut-offs when a 3-D stride uses them;
+    // without 3-D strides only the heading change reads the out-of-plane
+    // rates (as they are) and nothing reads the medio-lateral force, so it
+    // is not carried: each channel is 8–16 bytes a sample, 3–6 MB a leg in
+    // an hour at 100 Hz.
     let known = raw.off_plane_rps.len() == raw.len() && raw.acc_z_mps2.len() == raw.len();
     let (off_plane_rps, acc_z_mps2) = if options.three_d_strides && known && !raw.is_empty() {
         let about = |i: usize| -> Vec<f64> { raw.off_plane_rps.iter().map(|r| r[i]).collect() };
@@ -178,15 +182,19 @@ pub fn integration_signals(
             low_pass(&raw.acc_z_mps2, filters.integration_acc_hz, fs)?,
         )
     } else {
-        (raw.off_plane_rps.clone(), raw.acc_z_mps2.clone())
+        (raw.off_plane_rps.clone(), Vec::new())
     };
+    // Field by field rather than `..raw.clone()`, which would copy every
+    // channel only to drop the ones replaced.
     Ok(SagittalSignals {
+        t0_s: raw.t0_s,
+        sample_rate_hz: raw.sample_rate_hz,
         omega_rps: low_pass(&raw.omega_rps, filters.integration_gyro_hz, fs)?,
         acc_t_mps2: low_pass(&raw.acc_t_mps2, filters.integration_acc_hz, fs)?,
         acc_n_mps2: low_pass(&raw.acc_n_mps2, filters.integration_acc_hz, fs)?,
         off_plane_rps,
         acc_z_mps2,
-        ..raw.clone()
+        gaps: raw.gaps.clone(),
     })
 }
 

@@ -548,7 +548,7 @@ impl LegWindow {
                 to_uniform_on_grid(&samples, &options.gaps, &plan.grid)?
             }
         };
-        let signals = mounting.project(&uniform);
+        let signals = mounting.project_channels(&uniform, options.three_d_strides);
         drop(uniform);
         let n = signals.len();
         if n <= EDGE_PADDING {
