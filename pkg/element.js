@@ -35,6 +35,7 @@ import {
   SUMMARY_DECIMALS,
   formatNumber,
   legsOf,
+  sensorPosition,
   strideCsv,
   strideRows,
 } from './report.js';
@@ -72,6 +73,16 @@ const TEMPLATE = `
     <fieldset>
       <legend>bias hypothesis</legend>
       <label>Accelerometer bias direction (cabscs-sm models, thesis 5.2)<select data-option="bias" data-role="biases"></select></label>
+    </fieldset>
+    <fieldset>
+      <legend>pendulum velocity</legend>
+      <p class="hint">The pendulum velocity v = ω × r at each end of a stride corrects its drift (thesis Eq. 5.5); r is where the sensor sits relative to the ankle. Each result shows under “Sensor position” what the recording’s foot flat says about r. Using that fit instead of the distance above is off by default: it finds the sensor within 1.5 cm on simulated walks, but on the stroke patients’ recordings it made speeds worse (docs/accuracy.md §6). A leg whose recording does not determine it keeps the distance, with a notice.</p>
+      <div class="grid">
+        ${['left', 'right'].map((leg) => `<label class="inline"><input type="checkbox" data-option="ankle_from_data.${leg}">${leg[0].toUpperCase()}${leg.slice(1)}: sensor position from the recording</label>`).join('')}
+        <label>Boundary conditions taken<select data-option="pendulum_reference" data-role="references"></select></label>
+        <label class="inline"><input type="checkbox" data-option="three_d_strides">3-D strides (needs the cabgcs, cabscs or cabscs-sm-numeric model with the shank-axis bias)</label>
+      </div>
+      <p class="hint">3-D strides follow the shank out of the sagittal plane: on simulated free living, turning strides’ speed error falls from 2.5–6.7 % to 0.9–1.7 %; their boundary conditions are at the instants, so straight walking reads as with “instant” (docs/accuracy.md §2).</p>
     </fieldset>
     <fieldset>
       <legend>sensor mounting</legend>
@@ -152,7 +163,7 @@ const STRIDE_ROWS_AT_FIRST = 200;
 const STRIDE_ROWS_PER_PAGE = 5000;
 const ROLE_LABELS = { two_leg: 'both legs (one file)', left: 'left leg', right: 'right leg' };
 /** Option keys that have their own controls; every other numeric default goes under "Advanced". */
-const MAIN_OPTIONS = new Set(['sensor_to_ankle_m', 'model', 'paretic', 'mapping', 'bias', 'mounting']);
+const MAIN_OPTIONS = new Set(['sensor_to_ankle_m', 'model', 'paretic', 'mapping', 'bias', 'mounting', 'ankle_from_data', 'pendulum_reference', 'three_d_strides']);
 const LEGS = ['left', 'right'];
 /**
  * One line per bias hypothesis of the cabscs-sm models (`BiasHypothesis` in
@@ -162,6 +173,17 @@ const BIAS_EXPLANATIONS = {
   'equal-axes': 'the same bias on both axes, the thesis’ assumption (before Eq. 5.20)',
   'shank-axis': 'along the shank only: the scale error on the gravity axis acts as one; best inclination on the simulator',
   'tangential-axis': 'along the tangential axis only; nearly collinear with θ₀, so most strides are rejected',
+};
+
+/**
+ * One line per place the pendulum boundary conditions are taken
+ * (`PendulumReference` in src/stride.rs, measured in docs/accuracy.md §7);
+ * the core lists the names.
+ */
+const REFERENCE_EXPLANATIONS = {
+  centred: 'averaged over the foot flat centred on each shank-vertical instant (at most 0.1 s)',
+  'after-before': 'over the foot flat after the opening and before the closing instant',
+  instant: 'at the shank-vertical instant alone, the thesis’ choice',
 };
 
 /** What a device file's header says, for the file list. */
@@ -279,7 +301,7 @@ export class ShankGaitAnalyzer extends HTMLElement {
 
   async loadDefaults() {
     try {
-      const { options, models, biases, thresholds } = await this.gait.defaults();
+      const { options, models, biases, references, thresholds } = await this.gait.defaults();
       this.defaults = options;
       this.$('mcid').textContent = mcidSentence(thresholds);
       const select = this.$('models');
@@ -289,8 +311,16 @@ export class ShankGaitAnalyzer extends HTMLElement {
         const name = bias === options.bias ? `${bias} (default)` : bias;
         biasSelect.append(element('option', { value: bias }, BIAS_EXPLANATIONS[bias] ? `${name} — ${BIAS_EXPLANATIONS[bias]}` : name));
       }
+      const referenceSelect = this.$('references');
+      for (const reference of references) {
+        const name = reference === options.pendulum_reference ? `${reference} (default)` : reference;
+        const why = REFERENCE_EXPLANATIONS[reference];
+        referenceSelect.append(element('option', { value: reference }, why ? `${name} — ${why}` : name));
+      }
       for (const control of this.root.querySelectorAll('[data-option]')) {
-        control.value = getPath(options, control.dataset.option) ?? '';
+        const value = getPath(options, control.dataset.option);
+        if (control.type === 'checkbox') control.checked = value === true;
+        else control.value = value ?? '';
       }
       // Every other numeric option, grouped as the core groups them.
       const advanced = this.$('advanced');
@@ -320,7 +350,9 @@ export class ShankGaitAnalyzer extends HTMLElement {
     const options = structuredClone(this.defaults ?? {});
     for (const control of this.root.querySelectorAll('[data-option]')) {
       const path = control.dataset.option;
-      if (control.type === 'number') {
+      if (control.type === 'checkbox') {
+        setPath(options, path, control.checked);
+      } else if (control.type === 'number') {
         const value = control.valueAsNumber;
         if (!Number.isFinite(value)) throw new Error(`“${control.closest('label').firstChild.textContent}” needs a number`);
         setPath(options, path, value);
@@ -726,6 +758,13 @@ export class ShankGaitAnalyzer extends HTMLElement {
       mounting.append(element('td', { class: 'mounting', 'data-field': `${leg}-mounting` }, legResult.mounting.description));
     }
     table.tBodies[0].append(mounting);
+    // What the pendulum velocity assumed, and what the recording says (docs/accuracy.md §6).
+    const position = element('tr');
+    position.append(element('th', { scope: 'row' }, 'Sensor position'));
+    for (const [leg, legResult] of legs) {
+      position.append(element('td', { class: 'mounting', 'data-field': `${leg}-ankle` }, sensorPosition(legResult)));
+    }
+    table.tBodies[0].append(position);
   }
 
   /**

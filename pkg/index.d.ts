@@ -16,6 +16,7 @@ export interface Inputs {
 export type LegName = 'left' | 'right';
 export type ErrorModel = 'zero-velocity' | 'cabgcs' | 'cabscs' | 'cabscs-sm-analytic' | 'cabscs-sm-numeric';
 export type BiasHypothesis = 'equal-axes' | 'shank-axis' | 'tangential-axis';
+export type PendulumReference = 'instant' | 'after-before' | 'centred';
 
 /** AnalysisOptions of the core; every field is optional and defaults as on the command line. */
 export interface AnalysisOptions {
@@ -32,7 +33,7 @@ export interface AnalysisOptions {
    * most 0.1 s), 'after-before' after the opening and before the closing
    * instant, 'instant' the instant alone (the thesis). docs/accuracy.md §7.
    */
-  pendulum_reference?: 'centred' | 'after-before' | 'instant';
+  pendulum_reference?: PendulumReference;
   /**
    * Integrate each stride in 3-D with the gyro's full orientation (default
    * false; needs cabgcs, cabscs or cabscs-sm-numeric with the shank-axis bias).
@@ -378,6 +379,7 @@ export class ShankGait {
     options: Required<Pick<AnalysisOptions, 'sensor_to_ankle_m' | 'model' | 'bias'>> & AnalysisOptions;
     models: ErrorModel[];
     biases: BiasHypothesis[];
+    references: PendulumReference[];
     /** Published thresholds of change in walking speed after stroke (src/longitudinal/). */
     thresholds: SpeedThresholds;
   }>;

@@ -49,9 +49,10 @@ export class ShankGait extends WorkerClient {
   }
 
   /**
-   * The core's default options and the names of the error models and of
-   * the bias hypotheses (`options.bias`).
-   * @returns {Promise<{options: object, models: string[], biases: string[], thresholds: object}>}
+   * The core's default options and the names of the error models, of the
+   * bias hypotheses (`options.bias`) and of the pendulum references
+   * (`options.pendulum_reference`).
+   * @returns {Promise<{options: object, models: string[], biases: string[], references: string[], thresholds: object}>}
    */
   defaults() {
     return this.request({ op: 'defaults' });

@@ -49,6 +49,37 @@ export function formatNumber(value, decimals) {
   return Number.isFinite(value) ? value.toFixed(decimals) : '–';
 }
 
+/** "0.27 m above the ankle, 3 cm in front of the shank axis" for L and d in m. */
+function positionText(aboveM, forwardM) {
+  const forwardCm = Math.round(forwardM * 100);
+  const offset = forwardCm === 0 ? 'on the shank axis'
+    : `${Math.abs(forwardCm)} cm ${forwardCm > 0 ? 'in front of' : 'behind'} the shank axis`;
+  return `${formatNumber(aboveM, 2)} m above the ankle, ${offset}`;
+}
+
+/**
+ * Where a leg's strides took the sensor to sit relative to the ankle, and
+ * what the recording's own fit of it says (`LegResult.ankle`,
+ * docs/accuracy.md §6): the settings' distance unless the fit was asked
+ * for and the recording determines it.
+ * @example sensorPosition({ sensor_to_ankle_m: 0.27, ankle: { source: 'data', sensor_to_ankle_m: 0.27,
+ *   sensor_forward_m: 0.03, fit: { standard_error_m: [0.004, 0.002] } } })
+ *   === '0.27 m above the ankle, 3 cm in front of the shank axis, from the recording (± 0.4 cm)'
+ */
+export function sensorPosition(legResult) {
+  const ankle = legResult.ankle;
+  const settings = `${formatNumber(ankle?.sensor_to_ankle_m ?? legResult.sensor_to_ankle_m, 2)} m above the ankle (settings)`;
+  if (!ankle) return settings;
+  const fit = ankle.fit;
+  if (ankle.source === 'data' && fit) {
+    const se = Math.max(...fit.standard_error_m) * 100;
+    return `${positionText(ankle.sensor_to_ankle_m, ankle.sensor_forward_m)}, from the recording (± ${formatNumber(se, 1)} cm)`;
+  }
+  if (ankle.source === 'fallback') return `${settings}: the recording does not determine it (${ankle.refused})`;
+  if (fit) return `${settings}; the recording’s fit, not used: ${positionText(fit.sensor_to_ankle_m, fit.sensor_forward_m)}`;
+  return ankle.refused ? `${settings}; the recording does not determine it (${ankle.refused})` : settings;
+}
+
 /** The legs present in a result, left first, as `[leg, legResult]`. */
 export function legsOf(result) {
   return ['left', 'right'].filter((leg) => result?.legs?.[leg]).map((leg) => [leg, result.legs[leg]]);

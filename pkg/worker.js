@@ -4,7 +4,7 @@
 // this file only moves bytes into the core and results out of it.
 //
 // Protocol (every request carries an `id`; replies echo it):
-//   → {id, op: 'defaults'}                         ← {id, kind: 'done', value: {options, models, biases}}
+//   → {id, op: 'defaults'}                         ← {id, kind: 'done', value: {options, models, biases, references, thresholds}}
 //   → {id, op: 'mounting', spec}                   ← {id, kind: 'done', value: description}
 //   → {id, op: 'inspect', name, data}              ← {id, kind: 'done', value: {layout, mapping}}
 //   → {id, op: 'analyze', files: {two_leg?, left?, right?}, options}
@@ -304,6 +304,7 @@ async function handle(request, reply) {
           options: core.defaultOptions(),
           models: core.errorModels(),
           biases: core.biasHypotheses(),
+          references: core.pendulumReferences(),
           thresholds: core.changeThresholds('stroke'),
         },
       };

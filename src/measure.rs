@@ -115,6 +115,18 @@ pub(crate) fn stride_signals<'a>(
     }
 }
 
+/// The stride's samples with those its boundary conditions under
+/// `reference` are taken over, and those spans: what both the estimate and
+/// the velocity profile of the stride read.
+pub(crate) fn stride_stance<'a>(
+    integration: &'a SagittalSignals,
+    events: &StrideEvents,
+    reference: PendulumReference,
+) -> (StanceSignals<'a>, StillSpans) {
+    let spans = still_spans(events, integration, reference);
+    (stance_signals(integration, events, spans), spans)
+}
+
 /// The stride's samples with those its `spans` reach before and after it
 /// ([`still_spans`] makes sure `integration` holds them).
 fn stance_signals<'a>(
@@ -210,7 +222,7 @@ pub(crate) fn measure_stride(
     activity: &ActivityParams,
 ) -> StrideResult {
     let signals = stride_signals(integration, events);
-    let spans = still_spans(events, integration, options.pendulum_reference);
+    let (stance, spans) = stride_stance(integration, events, options.pendulum_reference);
     let heading_change_rad = integration
         .off_plane_rps
         .get(events.start..=events.end)
@@ -236,14 +248,12 @@ pub(crate) fn measure_stride(
         (None, Some(three_d)) => {
             estimate_stride_3d(&three_d, options).map_err(|e| format!("estimation failed: {e}"))
         }
-        (None, None) => {
-            estimate_stride_over_stance(&stance_signals(integration, events, spans), options, spans)
-                .map(|estimate| match heading_change_rad {
-                    Some(change) => along_heading(estimate, change),
-                    None => estimate,
-                })
-                .map_err(|e| format!("estimation failed: {e}"))
-        }
+        (None, None) => estimate_stride_over_stance(&stance, options, spans)
+            .map(|estimate| match heading_change_rad {
+                Some(change) => along_heading(estimate, change),
+                None => estimate,
+            })
+            .map_err(|e| format!("estimation failed: {e}")),
     };
     stride_result(events, estimate, heading_change_rad, activity)
 }

@@ -24,11 +24,11 @@ use crate::error_models::{BiasHypothesis, ErrorModel};
 use crate::events::{EventParams, StrideEvents};
 use crate::inputs::{no_input, Slot, READ_CHUNK_BYTES};
 use crate::io::{ColumnMapping, Piece};
-use crate::measure::{stride_options, stride_signals};
+use crate::measure::{stride_options, stride_stance};
 use crate::recording::{ImuRecording, Leg, SagittalSignals, UniformRecording};
 use crate::resample::{check_recording, GapPolicy};
 use crate::result::{AnalysisResult, LegFailure, MountingReport};
-use crate::stride::{velocity_profile, PendulumReference, StrideOptions};
+use crate::stride::{velocity_profile_over_stance, PendulumReference, StrideOptions};
 use crate::trial;
 use crate::wear::WearParams;
 
@@ -287,7 +287,9 @@ impl Analysis {
     }
 
     /// The velocity profile of stride `stride_index` of `leg` under every
-    /// error model.
+    /// error model, its boundary conditions taken as the analysis took them
+    /// (`options.pendulum_reference`, the fitted ankle when used): the
+    /// sagittal curves, also when the strides were integrated in 3-D.
     pub fn velocity_profiles(&self, leg: Leg, stride_index: usize) -> Result<Vec<ModelProfile>> {
         let signals = self.signals[leg.index()]
             .as_ref()
@@ -312,7 +314,11 @@ impl Analysis {
                     signals.events.len()
                 ),
             })?;
-        let stride = stride_signals(&signals.integration, events);
+        let (stance, spans) = stride_stance(
+            &signals.integration,
+            events,
+            self.options.pendulum_reference,
+        );
         let dt = signals.integration.dt_s();
         ErrorModel::ALL
             .iter()
@@ -325,7 +331,7 @@ impl Analysis {
                     options.sensor_to_ankle_m = ankle.sensor_to_ankle_m;
                     options.sensor_forward_m = ankle.sensor_forward_m;
                 }
-                let profile = velocity_profile(&stride, &options)?;
+                let profile = velocity_profile_over_stance(&stance, &options, spans)?;
                 Ok(ModelProfile {
                     model,
                     t_s: (0..profile.len()).map(|k| k as f64 * dt).collect(),

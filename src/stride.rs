@@ -235,13 +235,24 @@ pub fn estimate_stride_over_stance(
     spans: StillSpans,
 ) -> Result<StrideEstimate> {
     let signals = stance.stride();
+    let gyro_bias_rps = gyro_bias_rps(&signals, options);
+    let references = references_over_stance(stance, options, gyro_bias_rps, spans)?;
+    estimate_with(&signals, options, &references, gyro_bias_rps)
+}
+
+/// The boundary velocities over `spans`, or at the instants without them.
+fn references_over_stance(
+    stance: &StanceSignals,
+    options: &StrideOptions,
+    gyro_bias_rps: f64,
+    spans: StillSpans,
+) -> Result<ReferenceVelocities> {
+    let signals = stance.stride();
     if spans == StillSpans::default() {
-        return estimate_stride(&signals, options);
+        return pendulum_references(&signals, options, gyro_bias_rps);
     }
     validate(&signals, options)?;
-    let gyro_bias_rps = gyro_bias_rps(&signals, options);
-    let references = stance_references(stance, options, gyro_bias_rps, spans)?;
-    estimate_with(&signals, options, &references, gyro_bias_rps)
+    stance_references(stance, options, gyro_bias_rps, spans)
 }
 
 /// The boundary velocities of [`estimate_stride_over_stance`].
@@ -381,13 +392,38 @@ fn estimate_with(
 }
 
 /// The compensated sensor velocity v_comp at every sample of the stride,
-/// world axes (x, y), m/s: the curves of thesis Fig. 5.2 and 5.5. Same
-/// errors as [`estimate_stride`] except the forward-motion check.
+/// world axes (x, y), m/s: the curves of thesis Fig. 5.2 and 5.5, with the
+/// boundary conditions at the instants. Same errors as [`estimate_stride`]
+/// except the forward-motion check.
 pub fn velocity_profile(signals: &StrideSignals, options: &StrideOptions) -> Result<Vec<[f64; 2]>> {
-    let mut running = Vec::with_capacity(signals.omega_rps.len());
     let gyro_bias_rps = gyro_bias_rps(signals, options);
     let references = pendulum_references(signals, options, gyro_bias_rps)?;
-    let (_, compensation, _) = fit_stride(signals, options, &references, gyro_bias_rps, |at| {
+    profile_with(signals, options, &references, gyro_bias_rps)
+}
+
+/// [`velocity_profile`] with the boundary conditions over `spans`, as
+/// [`estimate_stride_over_stance`] takes them: the curve whose mean is that
+/// estimate's mean velocity.
+pub fn velocity_profile_over_stance(
+    stance: &StanceSignals,
+    options: &StrideOptions,
+    spans: StillSpans,
+) -> Result<Vec<[f64; 2]>> {
+    let signals = stance.stride();
+    let gyro_bias_rps = gyro_bias_rps(&signals, options);
+    let references = references_over_stance(stance, options, gyro_bias_rps, spans)?;
+    profile_with(&signals, options, &references, gyro_bias_rps)
+}
+
+/// The velocity profile of `signals` compensated to `references`.
+fn profile_with(
+    signals: &StrideSignals,
+    options: &StrideOptions,
+    references: &ReferenceVelocities,
+    gyro_bias_rps: f64,
+) -> Result<Vec<[f64; 2]>> {
+    let mut running = Vec::with_capacity(signals.omega_rps.len());
+    let (_, compensation, _) = fit_stride(signals, options, references, gyro_bias_rps, |at| {
         running.push(*at)
     })?;
     let profile: Vec<[f64; 2]> = running.iter().map(|at| compensation.velocity(at)).collect();
@@ -954,6 +990,41 @@ mod tests {
         ];
         assert!((mean[0] - estimate.mean_velocity_mps[0]).abs() < 1e-12);
         assert!((mean[1] - estimate.mean_velocity_mps[1]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn velocity_profile_over_stance_gives_the_mean_of_the_estimate_over_stance() {
+        let stride = SyntheticStride::new(1.3, 0.05, SensorErrors::default());
+        // The inner stride, with 6 samples each side for spans of 3 either
+        // side of both its ends.
+        let stance = StanceSignals {
+            signals: stride.signals(),
+            lead: 6,
+            lag: 6,
+        };
+        let spans = StillSpans {
+            start_before: 3,
+            start_after: 3,
+            end_before: 3,
+            end_after: 3,
+        };
+        let options = StrideOptions::default();
+        let profile = velocity_profile_over_stance(&stance, &options, spans).unwrap();
+        let inner = stance.stride();
+        assert_eq!(profile.len(), inner.omega_rps.len());
+        let estimate = estimate_stride_over_stance(&stance, &options, spans).unwrap();
+        let at_instants = estimate_stride(&inner, &options).unwrap();
+        // The spans must change the estimate, or the test would prove nothing.
+        assert_ne!(estimate.mean_velocity_mps, at_instants.mean_velocity_mps);
+        let duration_s = (profile.len() - 1) as f64 * inner.dt_s;
+        for axis in 0..2 {
+            let sum: f64 = profile
+                .windows(2)
+                .map(|pair| pair[0][axis] + pair[1][axis])
+                .sum();
+            let mean = sum * 0.5 * inner.dt_s / duration_s;
+            assert!((mean - estimate.mean_velocity_mps[axis]).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -106,6 +106,15 @@ pub fn bias_hypotheses() -> Result<JsValue, JsError> {
     to_js(&crate::error_models::BiasHypothesis::ALL)
 }
 
+/// Names of where the pendulum boundary conditions are taken, as accepted
+/// by `options.pendulum_reference` (`crate::stride::PendulumReference`;
+/// docs/accuracy.md §7).
+#[wasm_bindgen(js_name = pendulumReferences)]
+pub fn pendulum_references() -> Result<JsValue, JsError> {
+    install_panic_hook();
+    to_js(&crate::stride::PendulumReference::ALL)
+}
+
 /// Check a manual mounting before it goes into `options.mounting.left` or
 /// `.right` and describe it in one line; the error is the core's own
 /// message, the one the analysis would give.

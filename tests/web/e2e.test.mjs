@@ -89,6 +89,12 @@ test('the page shows the same numbers as the CLI for a simulated two-leg walk', 
       await analyzer(page, `[data-field="${leg}-ambulation"]`).getAttribute('class'),
       `ambulation ${summary.ambulation}`,
     );
+    // The distance the strides used, and the recording's own fit beside it.
+    const fit = expected.legs[leg].ankle.fit;
+    assert.ok(
+      (await analyzer(page, `[data-field=${leg}-ankle]`).textContent())
+        .startsWith(`0.25 m above the ankle (settings); the recording’s fit, not used: ${fit.sensor_to_ankle_m.toFixed(2)} m above the ankle, `),
+    );
   }
   assertSameNumber(Number(await analyzer(page, '[data-field=slr]').getAttribute('data-value')), expected.symmetry.slr, 'SLR');
   // The reading of a change between visits quotes the core's thresholds (src/longitudinal/).
@@ -162,6 +168,42 @@ test('a bias hypothesis and manual mountings chosen in the page give the CLI’s
   }
   assertSameNumber(Number(await analyzer(page, '[data-field=slr]').getAttribute('data-value')), expected.symmetry.slr, 'SLR');
   assert.match(await analyzer(page, '[data-role=meta]').textContent(), /model cabscs-sm-numeric \(bias equal-axes\)/);
+  await page.close();
+});
+
+test('the sensor position fitted to the recording, the boundary conditions and 3-D strides chosen in the page give the CLI’s numbers', async () => {
+  const flags = ['--ankle-from-data', '--pendulum-reference', 'instant', '--strides-3d'];
+  const expected = JSON.parse(cli('analyze', walkCsv, '--format', 'json', ...flags));
+  const defaults = JSON.parse(cli('analyze', walkCsv, '--format', 'json'));
+  // The flags must change the result, or the comparison would prove nothing.
+  assert.notEqual(expected.legs.left.summary.speed_mps, defaults.legs.left.summary.speed_mps);
+  assert.equal(expected.legs.left.ankle.source, 'data');
+
+  const page = await openApp();
+  await analyzer(page, 'details.advanced summary').click();
+  const reference = analyzer(page, '[data-option=pendulum_reference]');
+  assert.match(await reference.locator('option:checked').textContent(), /^centred \(default\) — /);
+  await reference.selectOption('instant');
+  for (const leg of ['left', 'right']) await analyzer(page, `[data-option="ankle_from_data.${leg}"]`).check();
+  await analyzer(page, '[data-option=three_d_strides]').check();
+  await analyseFile(page, walkCsv);
+  await analyzer(page, '[data-role=results]:not([hidden])').waitFor();
+  for (const leg of ['left', 'right']) {
+    const summary = expected.legs[leg].summary;
+    for (const key of Object.keys(SUMMARY_FIELDS)) {
+      // The incline as the ratio it is (up / forward, of order 1 like the
+      // other numbers), not in per cent: near level, a percentage's last
+      // bits are a hundred times those of the velocities it comes from.
+      const scale = key === 'incline_pct' ? 100 : 1;
+      const shown = Number(await analyzer(page, `[data-field="${leg}-${key}"]`).getAttribute('data-value'));
+      assertSameNumber(shown / scale, summary[key] / scale, `${leg} ${key}`);
+    }
+    const { sensor_to_ankle_m: above, sensor_forward_m: forward } = expected.legs[leg].ankle;
+    const position = await analyzer(page, `[data-field=${leg}-ankle]`).textContent();
+    assert.match(position, /from the recording \(± \d\.\d cm\)$/);
+    assert.ok(position.startsWith(`${above.toFixed(2)} m above the ankle, `), position);
+    assert.ok(position.includes(Math.round(forward * 100) === 0 ? 'on the shank axis' : 'cm '), position);
+  }
   await page.close();
 });
 

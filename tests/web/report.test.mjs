@@ -3,7 +3,7 @@
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { test } from 'node:test';
-import { formatNumber, legsOf, strideCsv, strideRows } from '../../pkg/report.js';
+import { formatNumber, legsOf, sensorPosition, strideCsv, strideRows } from '../../pkg/report.js';
 
 const fixture = JSON.parse(readFileSync(new URL('./fixtures/result.json', import.meta.url), 'utf8'));
 
@@ -32,4 +32,26 @@ test('the stride CSV keeps full precision, empty cells for missing values, and q
   assert.ok(first.includes(',,'), 'a rejected stride has empty estimate cells');
   const second = lines[2].split(',');
   assert.equal(Number(second[5]), result.legs.left.strides[1].speed_mps);
+});
+
+test('the sensor position says what the strides used and what the recording’s fit says', () => {
+  const fit = { sensor_to_ankle_m: 0.2712, sensor_forward_m: 0.0314, standard_error_m: [0.004, 0.0021], residual_rms_mps2: 0.03, samples: 700, strides: 30 };
+  assert.equal(
+    sensorPosition({ sensor_to_ankle_m: 0.2712, ankle: { source: 'data', sensor_to_ankle_m: 0.2712, sensor_forward_m: 0.0314, fit } }),
+    '0.27 m above the ankle, 3 cm in front of the shank axis, from the recording (± 0.4 cm)',
+  );
+  assert.equal(
+    sensorPosition({ sensor_to_ankle_m: 0.25, ankle: { source: 'options', sensor_to_ankle_m: 0.25, sensor_forward_m: 0, fit: { ...fit, sensor_forward_m: -0.002 } } }),
+    '0.25 m above the ankle (settings); the recording’s fit, not used: 0.27 m above the ankle, on the shank axis',
+  );
+  assert.equal(
+    sensorPosition({ sensor_to_ankle_m: 0.3, ankle: { source: 'fallback', sensor_to_ankle_m: 0.3, sensor_forward_m: 0, refused: 'only 3 strides with a foot flat' } }),
+    '0.30 m above the ankle (settings): the recording does not determine it (only 3 strides with a foot flat)',
+  );
+  assert.equal(
+    sensorPosition({ sensor_to_ankle_m: 0.25, ankle: { source: 'options', sensor_to_ankle_m: 0.25, sensor_forward_m: 0, fit: { ...fit, sensor_forward_m: -0.052 } } }),
+    '0.25 m above the ankle (settings); the recording’s fit, not used: 0.27 m above the ankle, 5 cm behind the shank axis',
+  );
+  // A result without the report (a live analysis) still names the distance.
+  assert.equal(sensorPosition({ sensor_to_ankle_m: 0.25 }), '0.25 m above the ankle (settings)');
 });
