@@ -31,7 +31,18 @@
 //!
 //! θ is integrated from θ = 0 at the stride's shank-vertical start with
 //! the stride's constant gyro bias removed (the stride's own assumption,
-//! [`crate::stride`]); ω̇ is the central difference of ω. The signals are
+//! [`crate::stride`]); ω̇ is the central difference of ω. The differenced
+//! gyro noise is noise in the regressor ω̇, which would shrink a least-
+//! squares L towards zero by its variance over ω̇'s (errors in variables;
+//! a few per cent at slow walking, where foot flat has little ω̇), so the
+//! fit is by instrumental variables (e.g. Wooldridge, *Econometric
+//! Analysis of Cross Section and Panel Data*, 2010, ch. 5): ω̇'s instrument
+//! is the difference of the samples two either side, whose noise is
+//! independent of the regressor's. What no instrument removes is a scale
+//! error of the gyro (it scales θ) or of the accelerometer's t axis: both
+//! leave ≈ g·s·θ in the tangential row, nearly collinear with ω̇ over foot
+//! flat, and move L by up to a centimetre at 0.4 m/s for s = 1.5 %
+//! (docs/accuracy.md §6). The signals are
 //! taken before the integration low-pass (the caller's choice,
 //! [`crate::window`]): the least squares averages the noise, while the
 //! filter would smear the heel-strike impact into the foot flat.
@@ -111,10 +122,10 @@ pub fn estimate_ankle(
     let fs = signals.sample_rate_hz;
     let (omega, acc_t, acc_n) = (&signals.omega_rps, &signals.acc_t_mps2, &signals.acc_n_mps2);
     let n = omega.len().min(acc_t.len()).min(acc_n.len());
-    // Rows ([ω̇ and ω² regressors], y) of each stance, keyed by its
-    // shank-vertical sample: a stance's foot flat spans the end of one
-    // stride and the start of the next.
-    let mut rows: Vec<(usize, [f64; 2], f64)> = Vec::new();
+    // Rows (key, [ω̇ and ω² regressors], their instruments, y) of each
+    // stance, keyed by its shank-vertical sample: a stance's foot flat
+    // spans the end of one stride and the start of the next.
+    let mut rows: Vec<Row> = Vec::new();
     let mut strides = 0usize;
     for e in events {
         if !e.is_valid() || e.end >= n || e.end < e.start + 3 {
@@ -146,20 +157,29 @@ pub fn estimate_ankle(
         let before = ((before_start.ceil() as usize).max(e.start)..=e.end).map(|k| (e.end, k));
         let before_rows = rows.len();
         for (stance, k) in after.chain(before) {
-            if k == 0 || k + 1 >= n {
+            if k < 2 || k + 2 >= n {
                 continue;
             }
             let w = omega[k] - bias;
             let w_dot = (omega[k + 1] - omega[k - 1]) / (2.0 * dt);
+            // ω̇ again from the samples two either side: its noise is
+            // independent of w_dot's, which makes it an instrument.
+            let w_dot_instrument = (omega[k + 2] - omega[k - 2]) / (4.0 * dt);
             let (sin, cos) = theta[k - e.start].sin_cos();
             // Tangential and normal rows, each with the stance's own
             // constant: the key tells them apart.
-            rows.push((2 * stance, [-w_dot, -w * w], acc_t[k] - GRAVITY_MPS2 * sin));
-            rows.push((
-                2 * stance + 1,
-                [-w * w, w_dot],
-                acc_n[k] - GRAVITY_MPS2 * cos,
-            ));
+            rows.push(Row {
+                key: 2 * stance,
+                x: [-w_dot, -w * w],
+                instrument: [-w_dot_instrument, -w * w],
+                y: acc_t[k] - GRAVITY_MPS2 * sin,
+            });
+            rows.push(Row {
+                key: 2 * stance + 1,
+                x: [-w * w, w_dot],
+                instrument: [-w * w, w_dot_instrument],
+                y: acc_n[k] - GRAVITY_MPS2 * cos,
+            });
         }
         if rows.len() > before_rows {
             strides += 1;
@@ -174,37 +194,48 @@ pub fn estimate_ankle(
     // (Frisch–Waugh): they absorb what varies from stance to stance but not
     // within one — the accelerometer's drifting bias, the shank's small
     // tilt at the detected vertical instant.
-    rows.sort_by_key(|r| r.0);
-    let mut normal = Matrix2::<f64>::zeros();
-    let mut rhs = Vector2::<f64>::zeros();
+    rows.sort_by_key(|r| r.key);
+    let mut wx = Matrix2::<f64>::zeros();
+    let mut ww = Matrix2::<f64>::zeros();
+    let mut xx = Matrix2::<f64>::zeros();
+    let mut wy = Vector2::<f64>::zeros();
+    let mut xy = Vector2::<f64>::zeros();
     let mut yy = 0.0;
     let mut groups = 0usize;
-    for group in rows.chunk_by(|a, b| a.0 == b.0) {
+    for group in rows.chunk_by(|a, b| a.key == b.key) {
         let count = group.len() as f64;
-        let mean_a = group.iter().fold(Vector2::zeros(), |s: Vector2<f64>, r| {
-            s + Vector2::from(r.1)
-        }) / count;
-        let mean_y = group.iter().map(|r| r.2).sum::<f64>() / count;
+        let mean = |f: &dyn Fn(&Row) -> Vector2<f64>| {
+            group.iter().fold(Vector2::zeros(), |s, r| s + f(r)) / count
+        };
+        let mean_x = mean(&|r| Vector2::from(r.x));
+        let mean_w = mean(&|r| Vector2::from(r.instrument));
+        let mean_y = group.iter().map(|r| r.y).sum::<f64>() / count;
         for r in group {
-            let a = Vector2::from(r.1) - mean_a;
-            let y = r.2 - mean_y;
-            normal += a * a.transpose();
-            rhs += a * y;
+            let x = Vector2::from(r.x) - mean_x;
+            let w = Vector2::from(r.instrument) - mean_w;
+            let y = r.y - mean_y;
+            wx += w * x.transpose();
+            ww += w * w.transpose();
+            xx += x * x.transpose();
+            wy += w * y;
+            xy += x * y;
             yy += y * y;
         }
         groups += 1;
     }
-    let Some(inverse) = normal.try_inverse() else {
+    // Instrumental variables (just identified): β = (WᵀX)⁻¹ Wᵀy. Least
+    // squares on the differenced gyro would shrink L towards zero by
+    // ω̇'s noise variance over its variance in foot flat (errors in
+    // variables), which at slow walking is a few per cent.
+    let Some(inverse) = wx.try_inverse() else {
         return Err("the foot-flat samples do not determine the ankle (singular fit)".into());
     };
-    let x = inverse * rhs;
-    let residual_ss = (yy - 2.0 * x.dot(&rhs) + (x.transpose() * normal * x)[0]).max(0.0);
+    let x = inverse * wy;
+    let residual_ss = (yy - 2.0 * x.dot(&xy) + (x.transpose() * xx * x)[0]).max(0.0);
     let dof = rows.len().saturating_sub(2 + groups).max(1);
     let variance = residual_ss / dof as f64;
-    let se = [
-        (variance * inverse[(0, 0)]).sqrt(),
-        (variance * inverse[(1, 1)]).sqrt(),
-    ];
+    let covariance = inverse * ww * inverse.transpose() * variance;
+    let se = [covariance[(0, 0)].sqrt(), covariance[(1, 1)].sqrt()];
     let estimate = AnkleEstimate {
         sensor_to_ankle_m: x[0],
         sensor_forward_m: x[1],
@@ -215,6 +246,15 @@ pub fn estimate_ankle(
     };
     check(&estimate)?;
     Ok(estimate)
+}
+
+/// One row of the fit: its group (a stance's tangential or normal rows),
+/// the regressors of (L, d), their instruments and the left-hand side.
+struct Row {
+    key: usize,
+    x: [f64; 2],
+    instrument: [f64; 2],
+    y: f64,
 }
 
 fn check(e: &AnkleEstimate) -> Result<(), String> {

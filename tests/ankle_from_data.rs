@@ -139,17 +139,18 @@ fn the_fit_recovers_the_sensor_position_across_speeds_and_mounts() {
         100.0 * worst_free[0],
         100.0 * worst_free[1]
     );
-    // Measured (docs/accuracy.md): realistic worst L 1.48 cm and d 0.88 cm,
-    // both at 0.4 m/s (little rotation in foot flat; the gyro's scale error
-    // scales the fitted L), from 1.0 m/s 0.34 / 0.48 cm; error-free 0.11 / 0.42 cm.
-    assert!(worst[0] < 0.02 && worst[1] < 0.012, "worst {worst:?}");
+    // Measured (docs/accuracy.md §6): realistic worst L 1.06 cm (0.4 m/s,
+    // the gyro's and accelerometer's scale errors, which leave g·s·θ
+    // nearly collinear with ω̇) and d 0.82 cm, mean 0.22 / 0.30 cm, from
+    // 1.0 m/s 0.37 / 0.48 cm; error-free 0.10 / 0.42 cm.
+    assert!(worst[0] < 0.011 && worst[1] < 0.009, "worst {worst:?}");
     assert!(
-        worst_brisk[0] < 0.01 && worst_brisk[1] < 0.01,
+        worst_brisk[0] < 0.004 && worst_brisk[1] < 0.005,
         "from 1 m/s {worst_brisk:?}"
     );
-    assert!(mean[0] < 0.006 && mean[1] < 0.006, "mean {mean:?}");
+    assert!(mean[0] < 0.0025 && mean[1] < 0.0031, "mean {mean:?}");
     assert!(
-        worst_free[0] < 0.006 && worst_free[1] < 0.006,
+        worst_free[0] < 0.0011 && worst_free[1] < 0.0043,
         "error-free {worst_free:?}"
     );
 }
