@@ -98,6 +98,16 @@ pub struct SimulationConfig {
     /// Default 0: on the axis, as the thesis' pendulum model assumes.
     #[serde(default)]
     pub sensor_forward_m: [f64; 2],
+    /// Sensor distance out from the shank axis to the side away from the
+    /// other leg (lateral), left and right, 0–0.1 m (a sensor on the
+    /// lateral shank sits some 4–6 cm out from the line from ankle to knee
+    /// joint). The sensor is then the point (forward, up, lateral) =
+    /// (`sensor_forward_m`, `sensor_to_ankle_m`, this) of the rigid shank;
+    /// along z (to the subject's right) that is +this for the right leg and
+    /// −this for the left. Default 0: on the axis, as before the field was
+    /// added, so existing configurations simulate as they did, bit for bit.
+    #[serde(default)]
+    pub sensor_lateral_m: [f64; 2],
     /// Sensor mounting, left and right.
     pub mounting: [MountingPreset; 2],
     /// Sensor errors (drawn independently per leg).
@@ -132,6 +142,7 @@ impl SimulationConfig {
             stance_roll_m: 0.0,
             sensor_to_ankle_m: [0.25, 0.25],
             sensor_forward_m: [0.0, 0.0],
+            sensor_lateral_m: [0.0, 0.0],
             mounting: [MountingPreset::Lateral, MountingPreset::Lateral],
             errors: SensorErrors::none(),
         }
@@ -215,6 +226,10 @@ impl SimulationConfig {
         check(
             self.sensor_forward_m.iter().all(|&d| within(d, 0.0, 0.1)),
             "sensor_forward_m must be 0–0.1 m (on the skin in front of the shank axis)",
+        )?;
+        check(
+            self.sensor_lateral_m.iter().all(|&c| within(c, 0.0, 0.1)),
+            "sensor_lateral_m must be 0–0.1 m (on the skin to the outer side of the shank axis)",
         )?;
         for preset in &self.mounting {
             if let MountingPreset::Arbitrary {
@@ -325,6 +340,7 @@ impl Simulation {
             leg,
             sensor_to_ankle_m: self.truth.leg(leg).sensor_to_ankle_m,
             sensor_forward_m: self.truth.leg(leg).sensor_forward_m,
+            sensor_lateral_m: self.truth.leg(leg).sensor_lateral_m,
             out_of_plane: OutOfPlane::default(),
         };
         let duration_s =
@@ -401,6 +417,7 @@ pub fn simulate(config: &SimulationConfig) -> Result<Simulation> {
             leg,
             sensor_to_ankle_m: config.sensor_to_ankle_m[i],
             sensor_forward_m: config.sensor_forward_m[i],
+            sensor_lateral_m: config.sensor_lateral_m[i],
             out_of_plane: config.errors.out_of_plane,
         };
         let (recording, dropped) =
@@ -409,6 +426,7 @@ pub fn simulate(config: &SimulationConfig) -> Result<Simulation> {
         leg_truths.push(LegTruth {
             sensor_to_ankle_m: config.sensor_to_ankle_m[i],
             sensor_forward_m: config.sensor_forward_m[i],
+            sensor_lateral_m: config.sensor_lateral_m[i],
             mounting: std::array::from_fn(|r| std::array::from_fn(|c| sensor.mounting[(r, c)])),
             acc_bias_mps2: sensor.acc_bias.into(),
             gyr_bias_dps: sensor.gyr_bias.into(),
@@ -1102,6 +1120,10 @@ mod tests {
             },
             SimulationConfig {
                 sensor_forward_m: [-0.01, 0.0],
+                ..ideal.clone()
+            },
+            SimulationConfig {
+                sensor_lateral_m: [0.0, 0.11],
                 ..ideal.clone()
             },
             SimulationConfig {

@@ -311,6 +311,9 @@ pub(crate) struct Shank<'a> {
     pub sensor_to_ankle_m: f64,
     /// Sensor distance in front of the shank axis (along t), m.
     pub sensor_forward_m: f64,
+    /// Sensor distance out from the shank axis, lateral positive (along z
+    /// for the right leg, −z for the left), m.
+    pub sensor_lateral_m: f64,
     pub out_of_plane: OutOfPlane,
 }
 
@@ -319,11 +322,12 @@ impl Shank<'_> {
     /// frame (t, n, z) at time `t` (s).
     ///
     /// Shank orientation R = Rz(θ)·Rx(φ)·Ry(ψ) (sagittal angle,
-    /// ab/adduction, axial rotation); sensor position p = a + R·(d, L, 0)
-    /// (d forward of the axis, L above the ankle); body rate
+    /// ab/adduction, axial rotation); sensor position p = a + R·(d, L, ±c)
+    /// (d forward of the axis, L above the ankle, c lateral); body rate
     /// Ω = Ryᵀ Rxᵀ θ̇ e_z + Ryᵀ φ̇ e_x + ψ̇ e_y; specific force of the
     /// on-axis point f₀ = Rᵀ(p̈₀ + g·e_y), and of the sensor, as for any
-    /// point of a rigid body, f = f₀ + Ω̇ × r + Ω × (Ω × r) with r = (d, 0, 0).
+    /// point of a rigid body, f = f₀ + Ω̇ × r + Ω × (Ω × r) with r = (d, 0, c)
+    /// (c the lateral offset, mirrored onto z).
     pub fn signals(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (axis_force, rate, rate_dot) = shank_frame_signals(
             self.plan,
@@ -332,7 +336,11 @@ impl Shank<'_> {
             &self.out_of_plane,
             t,
         );
-        let lever = Vector3::new(self.sensor_forward_m, 0.0, 0.0);
+        let mirror = match self.leg {
+            Leg::Right => 1.0,
+            Leg::Left => -1.0,
+        };
+        let lever = Vector3::new(self.sensor_forward_m, 0.0, mirror * self.sensor_lateral_m);
         let force = axis_force + rate_dot.cross(&lever) + rate.cross(&rate.cross(&lever));
         (force, rate)
     }
@@ -672,8 +680,7 @@ mod tests {
     fn pose(
         plan: &LegPlan,
         leg: Leg,
-        l: f64,
-        d: f64,
+        [l, d, c]: [f64; 3],
         oop: &OutOfPlane,
         t: f64,
     ) -> (Rotation3<f64>, Vector3<f64>) {
@@ -691,7 +698,7 @@ mod tests {
         let ankle = plan.ankle.state(t, &angle).position;
         (
             rotation,
-            Vector3::new(ankle[0], ankle[1], 0.0) + rotation * Vector3::new(d, l, 0.0),
+            Vector3::new(ankle[0], ankle[1], 0.0) + rotation * Vector3::new(d, l, mirror * c),
         )
     }
 
@@ -699,7 +706,7 @@ mod tests {
     fn out_of_plane_signals_are_consistent_with_the_motion() {
         let sim = simulate(&SimulationConfig::ideal(1.4)).unwrap();
         let oop = SensorErrors::realistic().out_of_plane;
-        let (l, d) = (0.3, 0.05);
+        let (l, d, c) = (0.3, 0.05, 0.05);
         for leg in Leg::BOTH {
             let plan = &sim.plan.legs[if leg == Leg::Left { 0 } else { 1 }];
             let shank = Shank {
@@ -707,6 +714,7 @@ mod tests {
                 leg,
                 sensor_to_ankle_m: l,
                 sensor_forward_m: d,
+                sensor_lateral_m: c,
                 out_of_plane: oop,
             };
             let stride = &sim.truth.leg(leg).strides[4];
@@ -715,9 +723,9 @@ mod tests {
                 let t = stride.start_s + stride.duration_s * (k as f64 + 0.5) / 200.0;
                 let (force, rate) = shank.signals(t);
                 let h = 1e-4;
-                let (r0, p0) = pose(plan, leg, l, d, &oop, t);
-                let (r1, p1) = pose(plan, leg, l, d, &oop, t + h);
-                let (rm, pm) = pose(plan, leg, l, d, &oop, t - h);
+                let (r0, p0) = pose(plan, leg, [l, d, c], &oop, t);
+                let (r1, p1) = pose(plan, leg, [l, d, c], &oop, t + h);
+                let (rm, pm) = pose(plan, leg, [l, d, c], &oop, t - h);
                 let skew = r0.matrix().transpose() * (r1.matrix() - rm.matrix()) / (2.0 * h);
                 let numeric_rate = Vector3::new(skew[(2, 1)], skew[(0, 2)], skew[(1, 0)]);
                 let accel = (p1 - 2.0 * p0 + pm) / (h * h);

@@ -49,6 +49,11 @@ pub struct LegTruth {
     /// Distance of the sensor in front of the shank axis, m.
     #[serde(default)]
     pub sensor_forward_m: f64,
+    /// Distance of the sensor out from the shank axis, lateral positive
+    /// (along z for the right leg, −z for the left), m. Left out of the
+    /// file when 0, so truth files written before it read and write the same.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub sensor_lateral_m: f64,
     /// Rotation actually used (preset × misalignment): row i is sensor axis i
     /// in shank coordinates (t, n, z), so `v_sensor = mounting · v_shank`.
     pub mounting: [[f64; 3]; 3],
@@ -91,6 +96,10 @@ pub struct Truth {
     pub right: LegTruth,
     /// Over both legs.
     pub trial: TrialTruth,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl LegTruth {

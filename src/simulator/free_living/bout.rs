@@ -665,6 +665,7 @@ mod tests {
                 leg: Leg::BOTH[leg_index],
                 sensor_to_ankle_m: point.y,
                 sensor_forward_m: 0.0,
+                sensor_lateral_m: 0.0,
                 out_of_plane: style().out_of_plane,
             };
             for k in 0..north.sample_count {
