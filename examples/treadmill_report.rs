@@ -149,7 +149,7 @@ fn main() {
     ] {
         per_person(label, results);
     }
-    println!("\n| trial | fitted ankle left: L, d m (source) | fitted ankle right: L, d m (source) |\n|---|---|---|");
+    println!("\n| trial | fitted ankle left: L, d m (source); lateral ± SE m | fitted ankle right: L, d m (source); lateral ± SE m |\n|---|---|---|");
     for r in &data_results {
         let ankle = |leg: Leg| {
             r.ankles
@@ -157,8 +157,15 @@ fn main() {
                 .find(|(l, _)| *l == leg)
                 .and_then(|(_, a)| a.as_ref())
                 .map_or("–".to_string(), |a| {
+                    let lateral = a.fit.as_ref().map_or(String::new(), |f| {
+                        match (f.lateral_m, f.lateral_se_m) {
+                            (Some(c), Some(se)) => format!("; lateral {c:+.3} ± {se:.3}"),
+                            (None, Some(se)) => format!("; lateral refused (± {se:.3})"),
+                            _ => "; lateral refused".to_string(),
+                        }
+                    });
                     format!(
-                        "{:.3}, {:+.3} ({}{})",
+                        "{:.3}, {:+.3} ({}{}){lateral}",
                         a.sensor_to_ankle_m,
                         a.sensor_forward_m,
                         a.source,

@@ -191,6 +191,12 @@ export interface AnkleReport {
     residual_rms_mps2: number;
     samples: number;
     strides: number;
+    /** Lateral offset of the sensor from the shank axis (away from the other leg), m, from the fit in 3-D; null when not determined to a centimetre. */
+    lateral_m: number | null;
+    /** Its standard error, m; null when the 3-D fit could not be made. */
+    lateral_se_m: number | null;
+    /** Why the lateral offset is not determined, or null. */
+    lateral_refused: string | null;
   };
   /** Why the recording does not determine the fit. */
   refused?: string;

@@ -16,8 +16,8 @@
 //!
 //! for the sensor at r = (d, L): d in front of the shank axis, L above the
 //! ankle along it. Over all foot-flat samples of a recording this is a
-//! linear least-squares problem in (L, d) and a constant (b_t, b_n) per
-//! stance: the joint-position
+//! linear problem in (L, d) and a constant (b_t, b_n) per stance (solved
+//! by instrumental variables, below): the joint-position
 //! formulation of IMU-based joint-centre estimation (Seel, Raisch &
 //! Schauer, Sensors 2014; Crabolu et al., J Biomech 2017; Olsson et al.,
 //! Sensors 2020), here with the fixed point the ground under the foot
@@ -55,10 +55,23 @@
 //! the interval is kept well inside that, on the heel-off side most,
 //! because heel rise moves the ankle.
 //!
-//! The lateral component of r is not estimated: a rotation about the
-//! sagittal axis z does not move a point along z, and the out-of-plane
-//! rates are too small to fix it. Neither does the pendulum velocity need
-//! it (ω × r along z has no sagittal part).
+//! **In 3-D** the sensor is at r = (d, L, c), c along z (lateral for the
+//! right leg, medial for the left; reported lateral positive), and the
+//! rows take the full body rate Ω = (Ω_t, Ω_n, ω) from the 3-axis gyro
+//! ([`lever_regressors`]): c enters them only through the rotation out of
+//! the sagittal plane (Ω̇_n and Ω_t·ω in the tangential row, −Ω̇_t and
+//! Ω_n·ω in the normal one), since a rotation about z alone does not move
+//! a point along z. (L, d) are fitted with c left out, c jointly with
+//! them: when the ab/adduction follows the sagittal angle the rotation
+//! axis is nearly fixed in the shank and c is nearly collinear with d, so
+//! the joint fit would cost d its accuracy, while the sagittal pendulum
+//! needs only the combination the sagittal fit finds. c is given with its
+//! standard error and refused above a centimetre or outside ±0.15 m; the
+//! vertical velocity −Ω_t·c it gives the sensor at the shank-vertical
+//! instants is mostly absorbed by the sagittal d (measured in
+//! docs/accuracy.md §6). The z row is not used: c
+//! enters it only through −(Ω_t² + Ω_n²)·c, and its gravity term needs the
+//! ab/adduction angle, which the sagittal θ does not give.
 //!
 //! An estimate is refused (and the caller falls back to the given or
 //! default distance, with a notice) when there are too few foot-flat
@@ -66,11 +79,11 @@
 //! when the sensor would sit where no shank sensor can
 //! ([`AnkleEstimate`], [`estimate_ankle`]).
 
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::events::StrideEvents;
-use crate::recording::SagittalSignals;
+use crate::recording::{Leg, SagittalSignals};
 use crate::GRAVITY_MPS2;
 
 /// Share of the heel strike → shank-vertical time, counted back from the
@@ -93,7 +106,7 @@ pub const D_RANGE_M: (f64, f64) = (-0.15, 0.15);
 
 /// The sensor's position relative to the ankle joint, found from the data,
 /// in the shank frame (conventions §1: t forward, n along the shank).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnkleEstimate {
     /// L: the sensor's height above the ankle along the shank, m.
     pub sensor_to_ankle_m: f64,
@@ -108,6 +121,18 @@ pub struct AnkleEstimate {
     /// Foot-flat samples and strides the estimate used.
     pub samples: usize,
     pub strides: usize,
+    /// c: the sensor's distance out from the shank axis, lateral positive
+    /// (away from the other leg), m, from the fit in 3-D; `None` when the
+    /// recording does not determine it (`lateral_refused` says why).
+    #[serde(default)]
+    pub lateral_m: Option<f64>,
+    /// Standard error of c, m, when the 3-D fit was made (also when it
+    /// refused c for being above a centimetre).
+    #[serde(default)]
+    pub lateral_se_m: Option<f64>,
+    /// Why c is not determined, in words.
+    #[serde(default)]
+    pub lateral_refused: Option<String>,
 }
 
 /// Estimates the sensor's position relative to the ankle from the
@@ -117,12 +142,23 @@ pub struct AnkleEstimate {
 pub fn estimate_ankle(
     signals: &SagittalSignals,
     events: &[StrideEvents],
+    leg: Leg,
 ) -> Result<AnkleEstimate, String> {
     let dt = signals.dt_s();
     let fs = signals.sample_rate_hz;
     let (omega, acc_t, acc_n) = (&signals.omega_rps, &signals.acc_t_mps2, &signals.acc_n_mps2);
     let n = omega.len().min(acc_t.len()).min(acc_n.len());
-    // Rows (key, [ω̇ and ω² regressors], their instruments, y) of each
+    // The rates about t and n (zero without a 3-axis gyro: the lateral
+    // component is then not determined).
+    let three_axis = signals.off_plane_rps.len() == omega.len();
+    let off_plane = |k: usize| {
+        if three_axis {
+            signals.off_plane_rps[k]
+        } else {
+            [0.0; 2]
+        }
+    };
+    // Rows (key, regressors of (L, d, c), their instruments, y) of each
     // stance, keyed by its shank-vertical sample: a stance's foot flat
     // spans the end of one stride and the start of the next.
     let mut rows: Vec<Row> = Vec::new();
@@ -160,24 +196,31 @@ pub fn estimate_ankle(
             if k < 2 || k + 2 >= n {
                 continue;
             }
-            let w = omega[k] - bias;
-            let w_dot = (omega[k + 1] - omega[k - 1]) / (2.0 * dt);
-            // ω̇ again from the samples two either side: its noise is
-            // independent of w_dot's, which makes it an instrument.
-            let w_dot_instrument = (omega[k + 2] - omega[k - 2]) / (4.0 * dt);
+            // Ω = (Ω_t, Ω_n, ω) and Ω̇ by the central difference; Ω̇ again
+            // from the samples two either side, whose noise is independent
+            // of the first's, is its instrument.
+            let rate = |k: usize| {
+                let [t, n] = off_plane(k);
+                Vector3::new(t, n, omega[k])
+            };
+            let w = rate(k) - Vector3::new(0.0, 0.0, bias);
+            let w_dot = (rate(k + 1) - rate(k - 1)) / (2.0 * dt);
+            let w_dot_instrument = (rate(k + 2) - rate(k - 2)) / (4.0 * dt);
             let (sin, cos) = theta[k - e.start].sin_cos();
+            let [x_t, x_n] = lever_regressors(&w, &w_dot);
+            let [w_t, w_n] = lever_regressors(&w, &w_dot_instrument);
             // Tangential and normal rows, each with the stance's own
             // constant: the key tells them apart.
             rows.push(Row {
                 key: 2 * stance,
-                x: [-w_dot, -w * w],
-                instrument: [-w_dot_instrument, -w * w],
+                x: x_t,
+                instrument: w_t,
                 y: acc_t[k] - GRAVITY_MPS2 * sin,
             });
             rows.push(Row {
                 key: 2 * stance + 1,
-                x: [-w * w, w_dot],
-                instrument: [-w * w, w_dot_instrument],
+                x: x_n,
+                instrument: w_n,
                 y: acc_n[k] - GRAVITY_MPS2 * cos,
             });
         }
@@ -190,71 +233,157 @@ pub fn estimate_ankle(
             "{strides} strides with foot flat found (at least {MIN_STRIDES} needed)"
         ));
     }
-    // Each stance's constants (b_t, b_n) eliminated by centring its rows
-    // (Frisch–Waugh): they absorb what varies from stance to stance but not
-    // within one — the accelerometer's drifting bias, the shank's small
-    // tilt at the detected vertical instant.
     rows.sort_by_key(|r| r.key);
-    let mut wx = Matrix2::<f64>::zeros();
-    let mut ww = Matrix2::<f64>::zeros();
-    let mut xx = Matrix2::<f64>::zeros();
-    let mut wy = Vector2::<f64>::zeros();
-    let mut xy = Vector2::<f64>::zeros();
-    let mut yy = 0.0;
-    let mut groups = 0usize;
-    for group in rows.chunk_by(|a, b| a.key == b.key) {
-        let count = group.len() as f64;
-        let mean = |f: &dyn Fn(&Row) -> Vector2<f64>| {
-            group.iter().fold(Vector2::zeros(), |s, r| s + f(r)) / count
-        };
-        let mean_x = mean(&|r| Vector2::from(r.x));
-        let mean_w = mean(&|r| Vector2::from(r.instrument));
-        let mean_y = group.iter().map(|r| r.y).sum::<f64>() / count;
-        for r in group {
-            let x = Vector2::from(r.x) - mean_x;
-            let w = Vector2::from(r.instrument) - mean_w;
-            let y = r.y - mean_y;
-            wx += w * x.transpose();
-            ww += w * w.transpose();
-            xx += x * x.transpose();
-            wy += w * y;
-            xy += x * y;
-            yy += y * y;
+    let sagittal = solve(&rows, 2)?;
+    let se = |fit: &Solution, i: usize| fit.covariance[(i, i)].sqrt();
+    let (lateral_m, lateral_se_m, lateral_refused) = if !three_axis {
+        (
+            None,
+            None,
+            Some("no rates about the shank's t and n axes (not a 3-axis gyro)".into()),
+        )
+    } else {
+        match solve(&rows, 3) {
+            // The sagittal fit was determined, so it is c that is not.
+            Err(_) => (
+                None,
+                None,
+                Some("no rotation out of the sagittal plane in foot flat (singular fit)".into()),
+            ),
+            Ok(fit) => {
+                // c is along z, to the subject's right: lateral for the
+                // right leg, medial for the left.
+                let lateral = match leg {
+                    Leg::Right => fit.beta[2],
+                    Leg::Left => -fit.beta[2],
+                };
+                let error = se(&fit, 2);
+                match check_lateral(lateral, error) {
+                    Ok(()) => (Some(lateral), Some(error), None),
+                    Err(reason) => (None, error.is_finite().then_some(error), Some(reason)),
+                }
+            }
         }
-        groups += 1;
-    }
-    // Instrumental variables (just identified): β = (WᵀX)⁻¹ Wᵀy. Least
-    // squares on the differenced gyro would shrink L towards zero by
-    // ω̇'s noise variance over its variance in foot flat (errors in
-    // variables), which at slow walking is a few per cent.
-    let Some(inverse) = wx.try_inverse() else {
-        return Err("the foot-flat samples do not determine the ankle (singular fit)".into());
     };
-    let x = inverse * wy;
-    let residual_ss = (yy - 2.0 * x.dot(&xy) + (x.transpose() * xx * x)[0]).max(0.0);
-    let dof = rows.len().saturating_sub(2 + groups).max(1);
-    let variance = residual_ss / dof as f64;
-    let covariance = inverse * ww * inverse.transpose() * variance;
-    let se = [covariance[(0, 0)].sqrt(), covariance[(1, 1)].sqrt()];
     let estimate = AnkleEstimate {
-        sensor_to_ankle_m: x[0],
-        sensor_forward_m: x[1],
-        standard_error_m: se,
-        residual_rms_mps2: (residual_ss / rows.len() as f64).sqrt(),
+        sensor_to_ankle_m: sagittal.beta[0],
+        sensor_forward_m: sagittal.beta[1],
+        standard_error_m: [se(&sagittal, 0), se(&sagittal, 1)],
+        residual_rms_mps2: (sagittal.residual_ss / rows.len() as f64).sqrt(),
         samples: rows.len() / 2,
         strides,
+        lateral_m,
+        lateral_se_m,
+        lateral_refused,
     };
     check(&estimate)?;
     Ok(estimate)
 }
 
+/// The regressors of r = (d, L, c) — ordered (L, d, c) — in the
+/// tangential and normal rows of f − g = Ω̇ × r + Ω × (Ω × r), Ω the body
+/// rate in the shank frame (t, n, z) and Ω̇ its derivative:
+///
+/// ```text
+/// t:  L·(−ω̇ + Ω_t·Ω_n) − d·(ω² + Ω_n²) + c·( Ω̇_n + Ω_t·ω)
+/// n: −L·(ω² + Ω_t²)    + d·(ω̇ + Ω_t·Ω_n) + c·(−Ω̇_t + Ω_n·ω)
+/// ```
+fn lever_regressors(w: &Vector3<f64>, w_dot: &Vector3<f64>) -> [[f64; 3]; 2] {
+    let (wt, wn, wz) = (w.x, w.y, w.z);
+    [
+        [-w_dot.z + wt * wn, -(wz * wz + wn * wn), w_dot.y + wt * wz],
+        [-(wz * wz + wt * wt), w_dot.z + wt * wn, -w_dot.x + wn * wz],
+    ]
+}
+
+/// An instrumental-variables fit of the first `columns` of (L, d, c).
+struct Solution {
+    beta: DVector<f64>,
+    covariance: DMatrix<f64>,
+    residual_ss: f64,
+}
+
+/// Fits the first `columns` regressors of `rows` (sorted by key), each
+/// stance's constants (b_t, b_n) eliminated by centring its rows
+/// (Frisch–Waugh): they absorb what varies from stance to stance but not
+/// within one — the accelerometer's drifting bias, the shank's small tilt
+/// at the detected vertical instant. Instrumental variables (just
+/// identified): β = (WᵀX)⁻¹ Wᵀy, covariance σ²·(WᵀX)⁻¹ WᵀW (XᵀW)⁻¹. Least
+/// squares on the differenced gyro would shrink L towards zero by ω̇'s
+/// noise variance over its variance in foot flat (errors in variables),
+/// which at slow walking is a few per cent.
+fn solve(rows: &[Row], columns: usize) -> Result<Solution, String> {
+    let mut wx = DMatrix::<f64>::zeros(columns, columns);
+    let mut ww = DMatrix::<f64>::zeros(columns, columns);
+    let mut xx = DMatrix::<f64>::zeros(columns, columns);
+    let mut wy = DVector::<f64>::zeros(columns);
+    let mut xy = DVector::<f64>::zeros(columns);
+    let mut yy = 0.0;
+    let mut groups = 0usize;
+    let vector = |v: &[f64; 3]| DVector::from_column_slice(&v[..columns]);
+    for group in rows.chunk_by(|a, b| a.key == b.key) {
+        let count = group.len() as f64;
+        let mean = |f: &dyn Fn(&Row) -> DVector<f64>| {
+            group.iter().fold(DVector::zeros(columns), |s, r| s + f(r)) / count
+        };
+        let mean_x = mean(&|r| vector(&r.x));
+        let mean_w = mean(&|r| vector(&r.instrument));
+        let mean_y = group.iter().map(|r| r.y).sum::<f64>() / count;
+        for r in group {
+            let x = vector(&r.x) - &mean_x;
+            let w = vector(&r.instrument) - &mean_w;
+            let y = r.y - mean_y;
+            wx += &w * x.transpose();
+            ww += &w * w.transpose();
+            xx += &x * x.transpose();
+            wy += &w * y;
+            xy += &x * y;
+            yy += y * y;
+        }
+        groups += 1;
+    }
+    let Some(inverse) = wx.try_inverse() else {
+        return Err("the foot-flat samples do not determine the ankle (singular fit)".into());
+    };
+    let beta = &inverse * &wy;
+    let residual_ss = (yy - 2.0 * beta.dot(&xy) + (beta.transpose() * &xx * &beta)[0]).max(0.0);
+    let dof = rows.len().saturating_sub(columns + groups).max(1);
+    let variance = residual_ss / dof as f64;
+    let covariance = &inverse * ww * inverse.transpose() * variance;
+    Ok(Solution {
+        beta,
+        covariance,
+        residual_ss,
+    })
+}
+
 /// One row of the fit: its group (a stance's tangential or normal rows),
-/// the regressors of (L, d), their instruments and the left-hand side.
+/// the regressors of (L, d, c), their instruments and the left-hand side.
 struct Row {
     key: usize,
-    x: [f64; 2],
-    instrument: [f64; 2],
+    x: [f64; 3],
+    instrument: [f64; 3],
     y: f64,
+}
+
+fn check_lateral(lateral: f64, standard_error: f64) -> Result<(), String> {
+    if !(lateral.is_finite() && standard_error.is_finite()) {
+        return Err("the fit is not a finite number".into());
+    }
+    if standard_error > MAX_STANDARD_ERROR_M {
+        return Err(format!(
+            "the fit leaves the sensor's lateral offset ±{standard_error:.3} m \
+             (needs ±{MAX_STANDARD_ERROR_M} m): too little rotation out of the \
+             sagittal plane in foot flat"
+        ));
+    }
+    if !(D_RANGE_M.0..=D_RANGE_M.1).contains(&lateral) {
+        return Err(format!(
+            "the fit puts the sensor {lateral:.3} m lateral of the shank axis, \
+             where no shank sensor sits"
+        ));
+    }
+    Ok(())
 }
 
 fn check(e: &AnkleEstimate) -> Result<(), String> {

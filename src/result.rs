@@ -201,8 +201,8 @@ pub struct LegResult {
 
 /// The sensor's position relative to the ankle joint the pendulum
 /// velocity ω × (d, L) used, in the shank frame (conventions §1: L along
-/// the shank, d forward of its axis; the lateral component is not needed
-/// and not estimated), its source, and the recording's own fit of it
+/// the shank, d forward of its axis; the lateral component is not used,
+/// its fit is in `fit`), its source, and the recording's own fit of it
 /// ([`crate::ankle`]), reported whether used or not.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnkleReport {

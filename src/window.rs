@@ -319,7 +319,7 @@ impl WindowMeasurer<'_> {
     fn find_ankle(&self, integration: &SagittalSignals, strides: &[StrideEvents]) -> AnkleReport {
         let given = *self.options.sensor_to_ankle_m.get(self.leg);
         let wanted = *self.options.ankle_from_data.get(self.leg);
-        let (fit, refused) = match estimate_ankle(integration, strides) {
+        let (fit, refused) = match estimate_ankle(integration, strides, self.leg) {
             Ok(fit) => (Some(fit), None),
             Err(reason) => (None, Some(reason)),
         };

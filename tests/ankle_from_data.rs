@@ -5,7 +5,10 @@
 //! without quiet standing, realistic sensor errors. Also: the fit used in
 //! the pendulum velocity when asked, refused with a notice when the
 //! recording is too short, and a distance in the options kept when the fit
-//! is not asked for.
+//! is not asked for. The lateral component (`sensor_lateral_m`) against the
+//! same legs with the sensor 4–6 cm out from a lateral mount's axis: given
+//! with its standard error when the out-of-plane motion fixes it to a
+//! centimetre, refused otherwise.
 //!
 //! `cargo test --release --test ankle_from_data -- --nocapture` prints the
 //! errors (docs/accuracy.md, "The ankle from the data").
@@ -83,7 +86,7 @@ fn the_fit_recovers_the_sensor_position_across_speeds_and_mounts() {
                     // Not asked for: reported, not used.
                     assert_eq!(ankle.source, "options");
                     assert_eq!(leg_result.sensor_to_ankle_m, 0.25);
-                    let fit = ankle.fit.unwrap_or_else(|| {
+                    let fit = ankle.fit.as_ref().unwrap_or_else(|| {
                         panic!("{speed} m/s variant {variant} {leg}: {:?}", ankle.refused)
                     });
                     let errors = [
@@ -141,8 +144,8 @@ fn the_fit_recovers_the_sensor_position_across_speeds_and_mounts() {
     );
     // Measured (docs/accuracy.md §6): realistic worst L 1.06 cm (0.4 m/s,
     // the gyro's and accelerometer's scale errors, which leave g·s·θ
-    // nearly collinear with ω̇) and d 0.82 cm, mean 0.22 / 0.30 cm, from
-    // 1.0 m/s 0.37 / 0.48 cm; error-free 0.10 / 0.42 cm.
+    // nearly collinear with ω̇) and d 0.82 cm, mean 0.21 / 0.30 cm, from
+    // 1.0 m/s 0.34 / 0.47 cm; error-free 0.10 / 0.42 cm.
     assert!(worst[0] < 0.011 && worst[1] < 0.009, "worst {worst:?}");
     assert!(
         worst_brisk[0] < 0.004 && worst_brisk[1] < 0.005,
@@ -153,6 +156,81 @@ fn the_fit_recovers_the_sensor_position_across_speeds_and_mounts() {
         worst_free[0] < 0.0011 && worst_free[1] < 0.0043,
         "error-free {worst_free:?}"
     );
+}
+
+#[test]
+fn the_lateral_offset_is_given_only_when_the_out_of_plane_motion_fixes_it() {
+    let options = AnalysisOptions::default();
+    for errors in [SensorErrors::realistic(), SensorErrors::none()] {
+        let (mut determined, mut legs) = (0, 0);
+        let (mut worst, mut sum_abs) = (0.0f64, 0.0);
+        for (i, &speed) in [0.4, 0.7, 1.0, 1.3, 1.6].iter().enumerate() {
+            for variant in 0..4 {
+                let base = config(
+                    7000 + 10 * i as u64 + variant as u64,
+                    speed,
+                    variant,
+                    errors,
+                );
+                let k = variant as f64;
+                let config = SimulationConfig {
+                    sensor_lateral_m: if variant % 2 == 1 {
+                        [0.0, 0.01]
+                    } else {
+                        [0.04 + 0.005 * k, 0.06]
+                    },
+                    ..base
+                };
+                let analysis = analyse(&config, &options);
+                for (j, leg) in Leg::BOTH.into_iter().enumerate() {
+                    let ankle = analysis
+                        .result
+                        .legs
+                        .get(leg)
+                        .unwrap()
+                        .ankle
+                        .as_ref()
+                        .unwrap();
+                    let fit = ankle.fit.as_ref().unwrap();
+                    legs += 1;
+                    match fit.lateral_m {
+                        Some(lateral) => {
+                            assert!(fit.lateral_se_m.unwrap() <= 0.01);
+                            assert!(fit.lateral_refused.is_none());
+                            let error = lateral - config.sensor_lateral_m[j];
+                            worst = worst.max(error.abs());
+                            sum_abs += error.abs();
+                            determined += 1;
+                            println!(
+                                "{speed} m/s variant {variant} {leg}: lateral {:.3} m, \
+                                 error {:+.2} ± {:.2} cm",
+                                config.sensor_lateral_m[j],
+                                100.0 * error,
+                                100.0 * fit.lateral_se_m.unwrap()
+                            );
+                        }
+                        None => assert!(fit.lateral_refused.is_some()),
+                    }
+                }
+            }
+        }
+        let mean = sum_abs / determined.max(1) as f64;
+        println!(
+            "{}: lateral given for {determined} of {legs} legs, worst {:.2} cm, mean |error| {:.2} cm",
+            if errors == SensorErrors::none() { "error-free, in-plane" } else { "realistic" },
+            100.0 * worst,
+            100.0 * mean
+        );
+        if errors == SensorErrors::none() {
+            // No motion out of the sagittal plane: nothing fixes it.
+            assert_eq!(determined, 0);
+        } else {
+            // Measured (docs/accuracy.md §6): 18 of 40 legs, all from
+            // 1.0 m/s up, worst 1.63 cm, mean 0.59 cm.
+            assert!(determined >= 18, "{determined} legs");
+            assert!(worst < 0.0165 && mean < 0.006, "worst {worst}, mean {mean}");
+        }
+    }
 }
 
 #[test]
