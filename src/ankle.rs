@@ -406,3 +406,28 @@ fn check(e: &AnkleEstimate) -> Result<(), String> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_regressors_are_the_rigid_body_lever_terms() {
+        // Any rates and any point: the rows reproduce the t and n
+        // components of Ω̇ × r + Ω × (Ω × r) for r = (d, L, c).
+        let cases = [
+            ([0.3, -0.2, -1.1], [2.0, 0.5, -4.0], [0.05, 0.3, -0.04]),
+            ([-0.1, 0.4, 0.6], [-1.5, 3.0, 7.0], [-0.02, 0.12, 0.06]),
+        ];
+        for (w, w_dot, r) in cases {
+            let (w, w_dot, r) = (Vector3::from(w), Vector3::from(w_dot), Vector3::from(r));
+            let lever = w_dot.cross(&r) + w.cross(&w.cross(&r));
+            let (l, d, c) = (r.y, r.x, r.z);
+            let rows = lever_regressors(&w, &w_dot);
+            for (row, expected) in rows.iter().zip([lever.x, lever.y]) {
+                let got = row[0] * l + row[1] * d + row[2] * c;
+                assert!((got - expected).abs() < 1e-12, "{got} vs {expected}");
+            }
+        }
+    }
+}
