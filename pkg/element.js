@@ -76,7 +76,7 @@ const TEMPLATE = `
     </fieldset>
     <fieldset>
       <legend>pendulum velocity</legend>
-      <p class="hint">The pendulum velocity v = ω × r at each end of a stride corrects its drift (thesis Eq. 5.5); r is where the sensor sits relative to the ankle. Each result shows under “Sensor position” what the recording’s foot flat says about r. Using that fit instead of the distance above is off by default: it finds the sensor within 1.5 cm on simulated walks, but on the stroke patients’ recordings it made speeds worse (docs/accuracy.md §6). A leg whose recording does not determine it keeps the distance, with a notice.</p>
+      <p class="hint">The pendulum velocity v = ω × r at each end of a stride corrects its drift (thesis Eq. 5.5); r is where the sensor sits relative to the ankle. Each result shows under “Sensor position” what the recording’s foot flat says about r. Using that fit instead of the distance above is off by default: it finds the sensor within 1.1 cm on simulated walks, but on the stroke patients’ recordings it made speeds worse (docs/accuracy.md §6). A leg whose recording does not determine it keeps the distance, with a notice.</p>
       <div class="grid">
         ${['left', 'right'].map((leg) => `<label class="inline"><input type="checkbox" data-option="ankle_from_data.${leg}">${leg[0].toUpperCase()}${leg.slice(1)}: sensor position from the recording</label>`).join('')}
         <label>Boundary conditions taken<select data-option="pendulum_reference" data-role="references"></select></label>
