@@ -105,14 +105,21 @@ pub enum PendulumReference {
     /// velocity carried from after it, so it cancels to first order.
     #[default]
     Centred,
+    /// Each over the window of the centred span's length, within the foot
+    /// flat on either side of its instant (the after-before spans, on both
+    /// sides), over which the point L below the sensor changes its velocity
+    /// least ([`StillSpans::window`]): where the assumed ankle is most
+    /// still, rather than where the shank is vertical (docs/accuracy.md §8).
+    Stillest,
 }
 
 impl PendulumReference {
     /// Every variant.
-    pub const ALL: [PendulumReference; 3] = [
+    pub const ALL: [PendulumReference; 4] = [
         PendulumReference::Instant,
         PendulumReference::AfterBefore,
         PendulumReference::Centred,
+        PendulumReference::Stillest,
     ];
 
     /// The command line's name.
@@ -121,6 +128,7 @@ impl PendulumReference {
             PendulumReference::Instant => "instant",
             PendulumReference::AfterBefore => "after-before",
             PendulumReference::Centred => "centred",
+            PendulumReference::Stillest => "stillest",
         }
     }
 }
@@ -130,13 +138,21 @@ crate::error_models::named_choice!(PendulumReference, "pendulum reference");
 /// Foot-flat samples around a stride's shank-vertical ends, each end's
 /// instant included: `start_before` samples before the opening instant and
 /// `start_after` after it, `end_before` before the closing instant and
-/// `end_after` after it. All 0 is the instants alone.
+/// `end_after` after it. All 0 is the instants alone. Each boundary
+/// condition is the mean over its whole span, or with a `window` of more
+/// than one sample over the `window` consecutive samples of the span over
+/// which the ankle point's velocity, v − R(θ)·ω × (d, L), varies least
+/// (the smallest sum of squared deviations from its mean there): the
+/// velocity of a still ankle is constant, that of a rising heel's ankle is
+/// not, and a tilt error at the instant adds the same linear trend to
+/// every window, so it does not move the choice.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StillSpans {
     pub start_before: usize,
     pub start_after: usize,
     pub end_before: usize,
     pub end_after: usize,
+    pub window: usize,
 }
 
 /// A stride's samples with `lead` samples before its opening
@@ -309,29 +325,78 @@ fn stance_references(
         [sum[0] / count, sum[1] / count]
     };
     let total = velocity_change[last];
+    // p(k) − u(k) is the velocity the ankle point had at the opening
+    // instant if it was still at k.
+    let at_opening = |k: usize| {
+        [
+            pendulum[k][0] - velocity_change[k][0],
+            pendulum[k][1] - velocity_change[k][1],
+        ]
+    };
     // v(k) = v(first) + u(k): the start velocity whose mean over the span
     // is the pendulum's; v(last) = v(k) + (u(last) − u(k)) likewise.
     let start_mps = mean(
-        first - spans.start_before..=first + spans.start_after,
+        stillest(
+            first - spans.start_before..=first + spans.start_after,
+            spans.window,
+            &at_opening,
+        ),
+        &at_opening,
+    );
+    let end_mps = mean(
+        stillest(
+            last - spans.end_before..=last + spans.end_after,
+            spans.window,
+            &at_opening,
+        ),
         &|k| {
-            [
-                pendulum[k][0] - velocity_change[k][0],
-                pendulum[k][1] - velocity_change[k][1],
-            ]
+            let v = at_opening(k);
+            [v[0] + total[0], v[1] + total[1]]
         },
     );
-    let end_mps = mean(last - spans.end_before..=last + spans.end_after, &|k| {
-        [
-            pendulum[k][0] + total[0] - velocity_change[k][0],
-            pendulum[k][1] + total[1] - velocity_change[k][1],
-        ]
-    });
     if !(start_mps.iter().chain(&end_mps).all(|v| v.is_finite())) {
         return Err(rejected(
             "the stance's reference velocity is not a finite number".to_string(),
         ));
     }
     Ok(ReferenceVelocities { start_mps, end_mps })
+}
+
+/// The `window` consecutive samples of `span` over which `value` (2-D)
+/// has the smallest sum of squared deviations from its mean, the earliest
+/// of equals; `span` itself when `window` is at most 1 or not shorter.
+fn stillest(
+    span: std::ops::RangeInclusive<usize>,
+    window: usize,
+    value: &dyn Fn(usize) -> [f64; 2],
+) -> std::ops::RangeInclusive<usize> {
+    let (from, to) = (*span.start(), *span.end());
+    if window <= 1 || window > to - from {
+        return span;
+    }
+    let spread = |at: usize| {
+        let samples = at..at + window;
+        let sum = samples
+            .clone()
+            .map(value)
+            .fold([0.0, 0.0], |s, v| [s[0] + v[0], s[1] + v[1]]);
+        let centre = [sum[0] / window as f64, sum[1] / window as f64];
+        samples
+            .map(value)
+            .map(|v| (v[0] - centre[0]).powi(2) + (v[1] - centre[1]).powi(2))
+            .sum::<f64>()
+    };
+    let best = (from..=to + 1 - window).map(|at| (at, spread(at))).fold(
+        (from, f64::INFINITY),
+        |best, (at, s)| {
+            if s < best.1 {
+                (at, s)
+            } else {
+                best
+            }
+        },
+    );
+    best.0..=best.0 + window - 1
 }
 
 /// Estimates a segment of walking that is not a stride between two

@@ -13,7 +13,8 @@ use shankgait::Leg;
 
 #[test]
 fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
-    let mut worst = [[0.0f64; 2]; 3]; // [instant, after-before, centred] × [speed %, incline points]
+    // [every reference, in PendulumReference::ALL's order] × [speed %, incline points]
+    let mut worst = [[0.0f64; 2]; PendulumReference::ALL.len()];
     for (i, &speed) in [0.5, 1.0, 1.5].iter().enumerate() {
         for realistic in [false, true] {
             let mount = if i % 2 == 0 {
@@ -66,10 +67,12 @@ fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
             }
         }
     }
-    println!(
-        "worst [speed %, incline points]: instant {:?}, after-before {:?}, centred {:?}",
-        worst[0], worst[1], worst[2]
-    );
+    for (reference, w) in PendulumReference::ALL.iter().zip(&worst) {
+        println!(
+            "worst [speed %, incline points]: {} {w:?}",
+            reference.name()
+        );
+    }
     // Measured: worst speed 1.63 % (instant), 1.59 % (after-before) and
     // 1.61 % (centred), worst incline 0.56, 0.69 and 0.56 grade points.
     // After-before is no better on the simulator: its ankle is exactly
