@@ -111,6 +111,41 @@ pub struct Variability {
     pub stride_time_cv: f64,
 }
 
+/// A stance that rolls over the forefoot before the shank is vertical, as
+/// the MovingReality patients' faster walking shows (docs/accuracy.md §2,
+/// "Between-person offsets": at 1.2–1.6 m/s their shanks pass the vertical
+/// at 0.14–0.49 rad/s, and the point below the sensor is still moving
+/// forward and up there). From `before_vertical_s` before each
+/// shank-vertical instant until the ankle leaves the ground, the heel
+/// rises: the foot turns about the metatarsal heads, so the ankle (behind
+/// and above them, [`ANKLE_HEIGHT_M`], [`ANKLE_BEHIND_METATARSALS_M`])
+/// moves up and forward, by `ankle_rise_m` up and
+/// `ankle_rise_m · ANKLE_HEIGHT_M / ANKLE_BEHIND_METATARSALS_M` forward
+/// across the walkway's slope (the first-order path of a small turn). The
+/// mid-stance ω level is scaled by `midstance_omega_factor`. `None` (the
+/// default) keeps the ankle still through mid-stance, as the thesis'
+/// pendulum assumes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HeelRise {
+    /// How long before each shank-vertical instant the heel starts to
+    /// rise, s (0–0.3; after the stance's foot flat).
+    pub before_vertical_s: f64,
+    /// The ankle's rise from the heel rise's start to where the simulated
+    /// foot leaves the ground, m (0–0.05).
+    pub ankle_rise_m: f64,
+    /// Factor on the mid-stance ω level (0.05–1): small makes the shank
+    /// nearly stop at the vertical.
+    pub midstance_omega_factor: f64,
+}
+
+/// Height of the ankle joint above the ground, m (0.039 of body height,
+/// Winter, Biomechanics and Motor Control of Human Movement, segment
+/// lengths; a 1.75 m adult).
+pub const ANKLE_HEIGHT_M: f64 = 0.068;
+/// Distance of the metatarsal heads in front of the ankle joint, m: about
+/// half the foot's length (0.152 of body height, Winter; a 1.75 m adult).
+pub const ANKLE_BEHIND_METATARSALS_M: f64 = 0.13;
+
 /// Stride time at `speed_mps`, s: cadence = 64 + 40·v steps/min, a linear
 /// relation through typical adult values (≈ 110 steps/min at 1.2 m/s) and
 /// slow post-stroke walking (≈ 76 steps/min at 0.3 m/s).
@@ -202,6 +237,7 @@ pub(crate) struct GaitInputs {
     pub variability: Variability,
     pub midstance_offset_s: f64,
     pub stance_roll_m: f64,
+    pub heel_rise: Option<HeelRise>,
     /// Rise of the knee in mid-swing, m ([`KNEE_LIFT_M`] in a walk).
     pub knee_lift_m: f64,
     /// Stance share of every stride (0–1) instead of the one from the
@@ -389,10 +425,17 @@ pub(crate) fn plan_leg(
             CycleKind::Steady => c.distance_m / ((c.end - c.start) as f64 / fs),
             CycleKind::Start | CycleKind::Stop => gait.speed_mps,
         };
-        OmegaLevels::new(
+        let levels = OmegaLevels::new(
             speed,
             gait.pattern.leg_shape(leg, speed).1 * gait.omega_scale,
-        )
+        );
+        match gait.heel_rise {
+            Some(rise) => OmegaLevels {
+                midstance: levels.midstance * rise.midstance_omega_factor,
+                ..levels
+            },
+            None => levels,
+        }
     };
 
     // ω key points; each cycle's swing peak is solved below.
@@ -467,15 +510,22 @@ pub(crate) fn plan_leg(
 
     let mut travelled = 0.0;
     let mut climbed = 0.0;
-    let mut moves = Vec::with_capacity(cycles.len());
+    let mut moves: Vec<AnkleMove> = Vec::with_capacity(cycles.len());
     let mut strides = Vec::new();
     let window_end = last_sample as f64 / fs;
     let stance_roll = [gait.stance_roll_m * dir_x, gait.stance_roll_m * dir_y];
+    let heel_rise = gait.heel_rise.map(|rise| {
+        let (forward, up) = (
+            rise.ankle_rise_m * ANKLE_HEIGHT_M / ANKLE_BEHIND_METATARSALS_M,
+            rise.ankle_rise_m,
+        );
+        [forward * dir_x - up * dir_y, forward * dir_y + up * dir_x]
+    });
     for (c, e) in cycles.iter().zip(&events) {
         // Every move but the first leaves from a stance the ankle rolled
         // through; the landing spots (and so the stride lengths) stay put.
         let roll = if moves.is_empty() { 0.0 } else { 1.0 };
-        let from = [
+        let mut from = [
             travelled * dir_x + roll * stance_roll[0],
             travelled * dir_y + climbed + roll * stance_roll[1],
         ];
@@ -487,6 +537,21 @@ pub(crate) fn plan_leg(
             - HEEL_OFF_BEFORE_TOE_OFF * (1.0 - HEEL_STRIKE_TO_MIDSTANCE) * reference_stance;
         let end_s = e.heel_strike
             + FOOT_FLAT_AFTER_HEEL_STRIKE * HEEL_STRIKE_TO_MIDSTANCE * reference_stance;
+        // The heel rises in the stance this move leaves, from before its
+        // shank-vertical instant (the cycle's start), after its foot flat.
+        let mut heel_rise_s = start_s;
+        if let (Some(rise), Some(vector), Some(previous)) =
+            (gait.heel_rise, heel_rise, moves.last())
+        {
+            heel_rise_s = e.start - rise.before_vertical_s;
+            if !(heel_rise_s > previous.end_s && heel_rise_s < start_s) {
+                return Err(Error::Option(format!(
+                    "the heel rise {} s before the shank-vertical instant at {:.3} s falls                      outside its stance's foot flat ({:.3}–{start_s:.3} s)",
+                    rise.before_vertical_s, e.start, previous.end_s
+                )));
+            }
+            from = [from[0] + vector[0], from[1] + vector[1]];
+        }
         moves.push(AnkleMove {
             start_s,
             end_s,
@@ -494,6 +559,7 @@ pub(crate) fn plan_leg(
             knee_from: knee_over_still_ankle(from, &omega.state(start_s)),
             knee_to: knee_over_still_ankle(to, &omega.state(end_s)),
             knee_lift_m: gait.knee_lift_m,
+            heel_rise_s,
         });
         if e.start >= 0.0 && e.end <= window_end {
             let duration_s = e.end - e.start;
@@ -523,6 +589,7 @@ pub(crate) fn plan_leg(
             start: [0.0, 0.0],
             moves,
             stance_roll,
+            heel_rise,
         },
         strides,
     })

@@ -204,6 +204,9 @@ pub(crate) struct AnkleMove {
     pub knee_to: PointState,
     /// Peak rise of the knee above the Hermite path in mid-swing, m.
     pub knee_lift_m: f64,
+    /// When the heel starts to rise in the stance this move leaves
+    /// ([`AnklePath::heel_rise`]), s; `start_s` without a heel rise.
+    pub heel_rise_s: f64,
 }
 
 /// Quintic Hermite basis on s ∈ [0, 1] (value, d/ds, d²/ds²) for: start
@@ -296,8 +299,11 @@ impl AnkleMove {
 
 /// The ankle over a whole walk: between two moves (foot flat to heel off)
 /// it rolls forward by `stance_roll` along a smootherstep, so it leaves each
-/// stance `stance_roll` ahead of where it landed; before the first move and
-/// after the last one (standing, or the window edges) it is still.
+/// stance `stance_roll` ahead of where it landed; with a `heel_rise` it also
+/// moves by that vector along a smootherstep from the next move's
+/// `heel_rise_s` to the move (the foot turning about the metatarsal heads);
+/// before the first move and after the last one (standing, or the window
+/// edges) it is still.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct AnklePath {
     /// Where the ankle stands before the first move, m.
@@ -307,6 +313,8 @@ pub(crate) struct AnklePath {
     /// Ankle travel over each stance between two moves (x, y), m; zero
     /// keeps the ankle still, as the thesis' inverted pendulum assumes.
     pub stance_roll: [f64; 2],
+    /// Ankle travel (x, y) over each heel rise, m; `None` without one.
+    pub heel_rise: Option<[f64; 2]>,
 }
 
 impl AnklePath {
@@ -325,12 +333,32 @@ impl AnklePath {
                     let stance_s = next.start_s - m.end_s;
                     let step = Smootherstep::at((t - m.end_s) / stance_s);
                     let roll = self.stance_roll;
-                    PointState {
+                    let rolled = PointState {
                         position: std::array::from_fn(|i| m.to[i] + roll[i] * step.value),
                         velocity: std::array::from_fn(|i| roll[i] * step.slope / stance_s),
                         acceleration: std::array::from_fn(|i| {
                             roll[i] * step.curvature / (stance_s * stance_s)
                         }),
+                    };
+                    match self.heel_rise {
+                        None => rolled,
+                        Some(rise) => {
+                            let rise_s = next.start_s - next.heel_rise_s;
+                            let step =
+                                Smootherstep::at(((t - next.heel_rise_s) / rise_s).clamp(0.0, 1.0));
+                            PointState {
+                                position: std::array::from_fn(|i| {
+                                    rolled.position[i] + rise[i] * step.value
+                                }),
+                                velocity: std::array::from_fn(|i| {
+                                    rolled.velocity[i] + rise[i] * step.slope / rise_s
+                                }),
+                                acceleration: std::array::from_fn(|i| {
+                                    rolled.acceleration[i]
+                                        + rise[i] * step.curvature / (rise_s * rise_s)
+                                }),
+                            }
+                        }
                     }
                 }
                 None => still_at(m.to),
@@ -388,11 +416,13 @@ mod tests {
             knee_from: knee_over_still_ankle(from, &omega.state(1.0)),
             knee_to: knee_over_still_ankle(to, &omega.state(1.6)),
             knee_lift_m: 0.05,
+            heel_rise_s: 1.0,
         };
         let path = AnklePath {
             start: from,
             moves: vec![m],
             stance_roll: [0.0; 2],
+            heel_rise: None,
         };
         let at = |t: f64| path.state(t, &omega.state(t));
         for &t in &[1.05, 1.15, 1.3, 1.45, 1.55] {
@@ -433,6 +463,7 @@ mod tests {
                     knee_from: knee_over_still_ankle([0.0, 0.0], &omega.state(0.0)),
                     knee_to: knee_over_still_ankle(first_to, &omega.state(0.6)),
                     knee_lift_m: 0.05,
+                    heel_rise_s: 0.0,
                 },
                 AnkleMove {
                     start_s: 1.4,
@@ -441,9 +472,11 @@ mod tests {
                     knee_from: knee_over_still_ankle(departure, &omega.state(1.4)),
                     knee_to: knee_over_still_ankle(second_to, &omega.state(2.0)),
                     knee_lift_m: 0.05,
+                    heel_rise_s: 1.4,
                 },
             ],
             stance_roll: roll,
+            heel_rise: None,
         };
         let at = |t: f64| path.state(t, &omega.state(t));
         for &t in &[0.65, 0.9, 1.0, 1.2, 1.35] {
@@ -468,6 +501,69 @@ mod tests {
                 (before.velocity[0] - after.velocity[0]).abs() < 1e-6,
                 "t={t}"
             );
+        }
+    }
+
+    #[test]
+    fn heel_rise_lifts_the_ankle_smoothly_before_the_move() {
+        let omega = OmegaProfile::new(&[(0.0, 3.0), (0.5, -0.2), (1.5, -1.0), (2.0, 3.0)], 1.0);
+        let rise = [0.01, 0.02];
+        let (first_to, second_to) = ([1.0, 0.0], [2.0, 0.0]);
+        let departure = [first_to[0] + rise[0], first_to[1] + rise[1]];
+        let path = AnklePath {
+            start: [0.0, 0.0],
+            moves: vec![
+                AnkleMove {
+                    start_s: 0.0,
+                    end_s: 0.6,
+                    to: first_to,
+                    knee_from: knee_over_still_ankle([0.0, 0.0], &omega.state(0.0)),
+                    knee_to: knee_over_still_ankle(first_to, &omega.state(0.6)),
+                    knee_lift_m: 0.05,
+                    heel_rise_s: 0.0,
+                },
+                AnkleMove {
+                    start_s: 1.4,
+                    end_s: 2.0,
+                    to: second_to,
+                    knee_from: knee_over_still_ankle(departure, &omega.state(1.4)),
+                    knee_to: knee_over_still_ankle(second_to, &omega.state(2.0)),
+                    knee_lift_m: 0.05,
+                    heel_rise_s: 0.9,
+                },
+            ],
+            stance_roll: [0.0; 2],
+            heel_rise: Some(rise),
+        };
+        let at = |t: f64| path.state(t, &omega.state(t));
+        // Still from foot flat to the heel rise.
+        for t in [0.7, 0.85, 0.9] {
+            assert_eq!(at(t).position, first_to);
+            assert_eq!(at(t).velocity, [0.0; 2]);
+        }
+        for &t in &[0.95, 1.0, 1.15, 1.3, 1.39] {
+            let s = at(t);
+            for axis in 0..2 {
+                let v = derivative(|x| at(x).position[axis], t);
+                let a = derivative(|x| at(x).velocity[axis], t);
+                assert!((v - s.velocity[axis]).abs() < 1e-6, "t={t}");
+                assert!((a - s.acceleration[axis]).abs() < 1e-4, "t={t}");
+            }
+        }
+        // Half way through the rise, at its peak speed 1.875 · rise / 0.5 s.
+        let middle = at(1.15);
+        for axis in 0..2 {
+            assert!((middle.position[axis] - (first_to[axis] + 0.5 * rise[axis])).abs() < 1e-12);
+            assert!((middle.velocity[axis] - 1.875 * rise[axis] / 0.5).abs() < 1e-12);
+        }
+        // No jump where the rise begins or meets the move.
+        for t in [0.9, 1.4] {
+            let (before, after) = (at(t - 1e-9), at(t + 1e-9));
+            for axis in 0..2 {
+                assert!((before.position[axis] - after.position[axis]).abs() < 1e-8);
+                assert!((before.velocity[axis] - after.velocity[axis]).abs() < 1e-6);
+                assert!((before.acceleration[axis] - after.acceleration[axis]).abs() < 1e-4);
+            }
         }
     }
 }

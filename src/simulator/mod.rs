@@ -37,7 +37,8 @@ pub use free_living::{
 };
 
 pub use gait::{
-    nominal_stride_time_s, symmetric_stance_fraction, EventLags, GaitPattern, Variability,
+    nominal_stride_time_s, symmetric_stance_fraction, EventLags, GaitPattern, HeelRise,
+    Variability, ANKLE_BEHIND_METATARSALS_M, ANKLE_HEIGHT_M,
 };
 pub use sensor::{drop_samples, DropPattern, MountingPreset, OutOfPlane, SensorErrors};
 pub use truth::{LegTruth, StrideTruth, TrialTruth, Truth};
@@ -88,6 +89,12 @@ pub struct SimulationConfig {
     /// length can differ from it by a fraction of this roll.
     #[serde(default)]
     pub stance_roll_m: f64,
+    /// A heel rise before each shank-vertical instant with the shank
+    /// nearly stopping there ([`HeelRise`]). Default `None`: the ankle is
+    /// still through mid-stance. The stride truth stays placement to
+    /// placement, as with `stance_roll_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heel_rise: Option<HeelRise>,
     /// Sensor-to-ankle distance along the shank, left and right, 0.05–0.4 m
     /// (the simulated shank is 0.43 m long).
     pub sensor_to_ankle_m: [f64; 2],
@@ -130,6 +137,7 @@ impl SimulationConfig {
             variability: Variability::default(),
             midstance_offset_s: 0.0,
             stance_roll_m: 0.0,
+            heel_rise: None,
             sensor_to_ankle_m: [0.25, 0.25],
             sensor_forward_m: [0.0, 0.0],
             mounting: [MountingPreset::Lateral, MountingPreset::Lateral],
@@ -186,6 +194,15 @@ impl SimulationConfig {
             within(self.stance_roll_m, 0.0, 0.1),
             "stance_roll_m must be 0–0.1 m",
         )?;
+        if let Some(rise) = self.heel_rise {
+            check(
+                within(rise.before_vertical_s, 0.0, 0.3)
+                    && within(rise.ankle_rise_m, 0.0, 0.05)
+                    && within(rise.midstance_omega_factor, 0.05, 1.0),
+                "heel_rise needs before_vertical_s 0–0.3 s, ankle_rise_m 0–0.05 m and \
+                 midstance_omega_factor 0.05–1",
+            )?;
+        }
         let v = self.variability;
         check(
             within(v.speed_cv, 0.0, 0.1) && within(v.stride_time_cv, 0.0, 0.1),
@@ -368,6 +385,7 @@ pub fn simulate(config: &SimulationConfig) -> Result<Simulation> {
             variability: config.variability,
             midstance_offset_s: config.midstance_offset_s,
             stance_roll_m: config.stance_roll_m,
+            heel_rise: config.heel_rise,
             knee_lift_m: gait::KNEE_LIFT_M,
             stance_fraction: None,
             omega_scale: 1.0,

@@ -235,6 +235,7 @@ impl BoutSpec {
             variability: style.variability,
             midstance_offset_s: 0.0,
             stance_roll_m: 0.0,
+            heel_rise: None,
             knee_lift_m,
             stance_fraction,
             omega_scale,
