@@ -175,10 +175,6 @@ fn main() {
         "pendulum boundary conditions at the shank-vertical instant (thesis)",
         &|o| o.pendulum_reference = PendulumReference::Instant,
     );
-    with(
-        "pendulum boundary conditions over the window where the ankle point is most still (`stillest`, §8)",
-        &|o| o.pendulum_reference = PendulumReference::Stillest,
-    );
     with("3-D strides (stride3d)", &|o| o.three_d_strides = true);
     with("all thesis choices together", &|o| {
         o.gaps.stride_shape = false;

@@ -97,14 +97,6 @@ fn main() {
         "pendulum boundary conditions at the shank-vertical instant (thesis)",
         &instant,
     );
-    let stillest = AnalysisOptions {
-        pendulum_reference: PendulumReference::Stillest,
-        ..defaults.clone()
-    };
-    let stillest_results = run(
-        "pendulum boundary conditions over the window where the ankle point is most still (`stillest`, §8)",
-        &stillest,
-    );
     for l in [0.20, 0.30, 0.35] {
         let options = AnalysisOptions {
             sensor_to_ankle_m: LegPair::both(l),
@@ -154,10 +146,6 @@ fn main() {
             &stance_results,
         ),
         ("boundary conditions at the instant", &instant_results),
-        (
-            "boundary conditions where the ankle is most still",
-            &stillest_results,
-        ),
     ] {
         per_person(label, results);
     }

@@ -25,9 +25,7 @@ use crate::stride::{
 /// back to heel strike before an instant, a quarter of the way on to toe
 /// off after it), at most [`STANCE_REFERENCE_MAX_S`] each: none without
 /// both events; a centred span reaches half the cap each side, no further
-/// than either foot-flat span; the stillest window is as long as the
-/// centred span and searched over both foot-flat spans of its instant (the
-/// one after the closing instant and the
+/// than either foot-flat span (the one after the closing instant and the
 /// one before the opening instant are taken as long as this stride's: the
 /// neighbouring strides' events are not among its own). An end whose
 /// samples `integration` does not hold (a stride at the start or end of a
@@ -65,16 +63,8 @@ fn still_spans(
                 start_after: half,
                 end_before: half,
                 end_after: half,
-                window: 0,
             }
         }
-        PendulumReference::Stillest => StillSpans {
-            start_before: before,
-            start_after: after,
-            end_before: before,
-            end_after: after,
-            window: 2 * before.min(after).min(most / 2) + 1,
-        },
     };
     let held = |range: std::ops::RangeInclusive<usize>| {
         [
@@ -98,9 +88,6 @@ fn still_spans(
     }
     if !held(events.end..=events.end + spans.end_after) {
         (spans.end_before, spans.end_after) = (0, 0);
-    }
-    if spans.start_before + spans.start_after + spans.end_before + spans.end_after == 0 {
-        spans.window = 0;
     }
     spans
 }

@@ -105,22 +105,14 @@ pub enum PendulumReference {
     /// velocity carried from after it, so it cancels to first order.
     #[default]
     Centred,
-    /// Each from the window of the centred span's length, within the foot
-    /// flat on either side of its instant (the after-before spans, on both
-    /// sides), over which the point L below the sensor moves most like a
-    /// still point ([`StillSpans::window`]): where the assumed ankle is
-    /// most still, rather than where the shank is vertical
-    /// (docs/accuracy.md §8).
-    Stillest,
 }
 
 impl PendulumReference {
     /// Every variant.
-    pub const ALL: [PendulumReference; 4] = [
+    pub const ALL: [PendulumReference; 3] = [
         PendulumReference::Instant,
         PendulumReference::AfterBefore,
         PendulumReference::Centred,
-        PendulumReference::Stillest,
     ];
 
     /// The command line's name.
@@ -129,7 +121,6 @@ impl PendulumReference {
             PendulumReference::Instant => "instant",
             PendulumReference::AfterBefore => "after-before",
             PendulumReference::Centred => "centred",
-            PendulumReference::Stillest => "stillest",
         }
     }
 }
@@ -139,20 +130,13 @@ crate::error_models::named_choice!(PendulumReference, "pendulum reference");
 /// Foot-flat samples around a stride's shank-vertical ends, each end's
 /// instant included: `start_before` samples before the opening instant and
 /// `start_after` after it, `end_before` before the closing instant and
-/// `end_after` after it. All 0 is the instants alone. Each boundary
-/// condition is the mean over its whole span, or with a `window` of at
-/// least 3 samples the line through the `window` consecutive samples of
-/// the span over which the ankle point's velocity, v − R(θ)·ω × (d, L),
-/// departs least from a straight line, read at the instant: the velocity
-/// of a still ankle is constant but for the straight trend a tilt error of
-/// the detected instant adds, that of a rising heel's ankle is not.
+/// `end_after` after it. All 0 is the instants alone.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StillSpans {
     pub start_before: usize,
     pub start_after: usize,
     pub end_before: usize,
     pub end_after: usize,
-    pub window: usize,
 }
 
 /// A stride's samples with `lead` samples before its opening
@@ -316,110 +300,38 @@ fn stance_references(
     for u in &mut velocity_change {
         *u = [u[0] - origin[0], u[1] - origin[1]];
     }
-    let total = velocity_change[last];
-    // p(k) − u(k) is the velocity the ankle point had at the opening
-    // instant if it was still at k.
-    let at_opening = |k: usize| {
-        [
-            pendulum[k][0] - velocity_change[k][0],
-            pendulum[k][1] - velocity_change[k][1],
-        ]
+    let mean = |range: std::ops::RangeInclusive<usize>, value: &dyn Fn(usize) -> [f64; 2]| {
+        let count = range.clone().count() as f64;
+        let sum = range.fold([0.0, 0.0], |s, k| {
+            let v = value(k);
+            [s[0] + v[0], s[1] + v[1]]
+        });
+        [sum[0] / count, sum[1] / count]
     };
+    let total = velocity_change[last];
     // v(k) = v(first) + u(k): the start velocity whose mean over the span
-    // (or line, with a window) is the pendulum's; v(last) = v(k) +
-    // (u(last) − u(k)) likewise.
-    let start_mps = still_velocity(
+    // is the pendulum's; v(last) = v(k) + (u(last) − u(k)) likewise.
+    let start_mps = mean(
         first - spans.start_before..=first + spans.start_after,
-        spans.window,
-        first,
-        &at_opening,
-    );
-    let end_mps = still_velocity(
-        last - spans.end_before..=last + spans.end_after,
-        spans.window,
-        last,
         &|k| {
             [
-                pendulum[k][0] + total[0] - velocity_change[k][0],
-                pendulum[k][1] + total[1] - velocity_change[k][1],
+                pendulum[k][0] - velocity_change[k][0],
+                pendulum[k][1] - velocity_change[k][1],
             ]
         },
     );
+    let end_mps = mean(last - spans.end_before..=last + spans.end_after, &|k| {
+        [
+            pendulum[k][0] + total[0] - velocity_change[k][0],
+            pendulum[k][1] + total[1] - velocity_change[k][1],
+        ]
+    });
     if !(start_mps.iter().chain(&end_mps).all(|v| v.is_finite())) {
         return Err(rejected(
             "the stance's reference velocity is not a finite number".to_string(),
         ));
     }
     Ok(ReferenceVelocities { start_mps, end_mps })
-}
-
-/// The velocity at `instant` a span of still-ankle samples implies, from
-/// `value(k)` (2-D: p(k) − u(k), plus u(last) for the closing instant) over
-/// it: the mean over the whole `span`,
-/// or with a `window` of at least 3 samples shorter than the span, the
-/// least-squares line through `value` over the window of `window`
-/// consecutive samples it fits best (the smallest residual sum of
-/// squares, the earliest of equals), read at `instant`. Over a still ankle
-/// `value` is constant but for the line a tilt error θ₀ of the detected
-/// instant (or an accelerometer bias) adds from the instant on, g·θ₀ per
-/// second; the line read at the instant removes it, and it moves no
-/// window's residual, so it does not move the choice either.
-fn still_velocity(
-    span: std::ops::RangeInclusive<usize>,
-    window: usize,
-    instant: usize,
-    value: &dyn Fn(usize) -> [f64; 2],
-) -> [f64; 2] {
-    let (from, to) = (*span.start(), *span.end());
-    let count = |n: usize| n as f64;
-    if window < 3 || window > to - from {
-        let sum = span.fold([0.0, 0.0], |s, k| {
-            let v = value(k);
-            [s[0] + v[0], s[1] + v[1]]
-        });
-        let n = count(to + 1 - from);
-        return [sum[0] / n, sum[1] / n];
-    }
-    // The line through the window starting at `at`, read at `instant`,
-    // and its residual sum of squares over both components.
-    let line = |at: usize| {
-        let centre = count(at) + 0.5 * count(window - 1);
-        let (mut sum, mut spread, mut cross) = ([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]);
-        for k in at..at + window {
-            let v = value(k);
-            for axis in 0..2 {
-                sum[axis] += v[axis];
-                cross[axis] += (count(k) - centre) * v[axis];
-            }
-        }
-        let mean = [sum[0] / count(window), sum[1] / count(window)];
-        for k in at..at + window {
-            let v = value(k);
-            for axis in 0..2 {
-                spread[axis] += (v[axis] - mean[axis]).powi(2);
-            }
-        }
-        let lever: f64 = (at..at + window).map(|k| (count(k) - centre).powi(2)).sum();
-        let slope = [cross[0] / lever, cross[1] / lever];
-        let residual = (0..2)
-            .map(|axis| spread[axis] - slope[axis] * cross[axis])
-            .sum::<f64>();
-        let offset = count(instant) - centre;
-        (
-            [mean[0] + slope[0] * offset, mean[1] + slope[1] * offset],
-            residual,
-        )
-    };
-    (from..=to + 1 - window)
-        .map(line)
-        .fold(([f64::NAN; 2], f64::INFINITY), |best, candidate| {
-            if candidate.1 < best.1 {
-                candidate
-            } else {
-                best
-            }
-        })
-        .0
 }
 
 /// Estimates a segment of walking that is not a stride between two
