@@ -2,7 +2,8 @@
 //! (`SimulationConfig::heel_rise`, `src/simulator/gait.rs`): the stance the
 //! MovingReality patients show at speed (docs/accuracy.md §2), the shank
 //! nearly stopping at the vertical while the ankle already rises, against
-//! the simulator's truth with every pendulum reference. docs/accuracy.md
+//! the simulator's truth with every pendulum reference (trial speed, and
+//! the incline at the instant). docs/accuracy.md
 //! §8 has the table this prints.
 
 use shankgait::pipeline::{analyze_recordings, AnalysisOptions};
@@ -21,8 +22,12 @@ const RISE: HeelRise = HeelRise {
 };
 
 /// Trial speed errors (%) of both legs under every reference, and the
-/// mean |ω| at the true vertical instants.
-fn speed_errors(speed: f64, heel_rise: Option<HeelRise>, errors: SensorErrors) -> Vec<[f64; 2]> {
+/// left leg's incline error (grade points) at the instant.
+fn speed_errors(
+    speed: f64,
+    heel_rise: Option<HeelRise>,
+    errors: SensorErrors,
+) -> (Vec<[f64; 2]>, f64) {
     let config = SimulationConfig {
         seed: 77,
         standing_s: 0.0,
@@ -31,7 +36,8 @@ fn speed_errors(speed: f64, heel_rise: Option<HeelRise>, errors: SensorErrors) -
         ..SimulationConfig::ideal(speed)
     };
     let sim = simulate(&config).unwrap();
-    PendulumReference::ALL
+    let mut incline_error = f64::NAN;
+    let errors = PendulumReference::ALL
         .iter()
         .map(|&pendulum_reference| {
             let options = AnalysisOptions {
@@ -47,16 +53,20 @@ fn speed_errors(speed: f64, heel_rise: Option<HeelRise>, errors: SensorErrors) -
                 let true_speed =
                     steady.iter().map(|s| s.speed_mps).sum::<f64>() / steady.len() as f64;
                 both[k] = 100.0 * (result.summary.speed_mps.unwrap() - true_speed) / true_speed;
+                if k == 0 && pendulum_reference == PendulumReference::Instant {
+                    incline_error = result.summary.incline_pct.unwrap() - config.incline_pct;
+                }
             }
             both
         })
-        .collect()
+        .collect();
+    (errors, incline_error)
 }
 
 #[test]
 fn heel_rise_before_the_vertical_is_what_the_pendulum_misses() {
     println!(
-        "| walk | speed m/s | {} |",
+        "| walk | speed m/s | {} | incline error, left, instant |",
         PendulumReference::ALL.map(|r| r.name()).join(" | ")
     );
     let mut rows: Vec<(&str, &str, f64, Vec<[f64; 2]>)> = Vec::new();
@@ -77,12 +87,15 @@ fn heel_rise_before_the_vertical_is_what_the_pendulum_misses() {
                 ("heel rise", Some(RISE)),
             ];
             for (stance, rise) in stances {
-                let errors_pct = speed_errors(speed, rise, errors.clone());
+                let (errors_pct, incline) = speed_errors(speed, rise, errors.clone());
                 let cells: Vec<String> = errors_pct
                     .iter()
                     .map(|[l, r]| format!("{l:+.1} / {r:+.1}"))
                     .collect();
-                println!("| {label}, {stance} | {speed} | {} |", cells.join(" | "));
+                println!(
+                    "| {label}, {stance} | {speed} | {} | {incline:+.2} |",
+                    cells.join(" | ")
+                );
                 rows.push((label, stance, speed, errors_pct));
             }
         }
