@@ -87,7 +87,7 @@ fn heel_rise_before_the_vertical_is_what_the_pendulum_misses() {
                 ("heel rise", Some(RISE)),
             ];
             for (stance, rise) in stances {
-                let (errors_pct, incline) = speed_errors(speed, rise, errors.clone());
+                let (errors_pct, incline) = speed_errors(speed, rise, errors);
                 let cells: Vec<String> = errors_pct
                     .iter()
                     .map(|[l, r]| format!("{l:+.1} / {r:+.1}"))
