@@ -175,6 +175,10 @@ fn main() {
         "pendulum boundary conditions at the shank-vertical instant (thesis)",
         &|o| o.pendulum_reference = PendulumReference::Instant,
     );
+    with(
+        "pendulum boundary conditions over the foot flat before both instants, carried with the stride's correction (`before-corrected`, §8)",
+        &|o| o.pendulum_reference = PendulumReference::BeforeCorrected,
+    );
     with("3-D strides (stride3d)", &|o| o.three_d_strides = true);
     with("all thesis choices together", &|o| {
         o.gaps.stride_shape = false;

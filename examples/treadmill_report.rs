@@ -97,6 +97,14 @@ fn main() {
         "pendulum boundary conditions at the shank-vertical instant (thesis)",
         &instant,
     );
+    let corrected = AnalysisOptions {
+        pendulum_reference: PendulumReference::BeforeCorrected,
+        ..defaults.clone()
+    };
+    let corrected_results = run(
+        "pendulum boundary conditions over the foot flat before both instants, carried with the stride's correction (`before-corrected`, §8)",
+        &corrected,
+    );
     for l in [0.20, 0.30, 0.35] {
         let options = AnalysisOptions {
             sensor_to_ankle_m: LegPair::both(l),
@@ -146,6 +154,10 @@ fn main() {
             &stance_results,
         ),
         ("boundary conditions at the instant", &instant_results),
+        (
+            "boundary conditions before both instants, corrected",
+            &corrected_results,
+        ),
     ] {
         per_person(label, results);
     }

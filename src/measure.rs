@@ -25,7 +25,8 @@ use crate::stride::{
 /// back to heel strike before an instant, a quarter of the way on to toe
 /// off after it), at most [`STANCE_REFERENCE_MAX_S`] each: none without
 /// both events; a centred span reaches half the cap each side, no further
-/// than either foot-flat span (the one after the closing instant and the
+/// than either foot-flat span; before-corrected takes the foot flat before
+/// both instants (the one after the closing instant and the
 /// one before the opening instant are taken as long as this stride's: the
 /// neighbouring strides' events are not among its own). An end whose
 /// samples `integration` does not hold (a stride at the start or end of a
@@ -63,8 +64,15 @@ fn still_spans(
                 start_after: half,
                 end_before: half,
                 end_after: half,
+                corrected: false,
             }
         }
+        PendulumReference::BeforeCorrected => StillSpans {
+            start_before: before,
+            end_before: before,
+            corrected: true,
+            ..StillSpans::default()
+        },
     };
     let held = |range: std::ops::RangeInclusive<usize>| {
         [
@@ -88,6 +96,9 @@ fn still_spans(
     }
     if !held(events.end..=events.end + spans.end_after) {
         (spans.end_before, spans.end_after) = (0, 0);
+    }
+    if spans.start_before + spans.start_after + spans.end_before + spans.end_after == 0 {
+        spans.corrected = false;
     }
     spans
 }

@@ -105,14 +105,22 @@ pub enum PendulumReference {
     /// velocity carried from after it, so it cancels to first order.
     #[default]
     Centred,
+    /// Both over the foot flat before their instant (halfway back to heel
+    /// strike; the opening one over the samples ending the previous
+    /// stride), where the ankle is still even when the heel already rises
+    /// at the instant, carried to the instant with the stride's own fitted
+    /// sensor-error correction ([`StillSpans::corrected`];
+    /// docs/accuracy.md §8).
+    BeforeCorrected,
 }
 
 impl PendulumReference {
     /// Every variant.
-    pub const ALL: [PendulumReference; 3] = [
+    pub const ALL: [PendulumReference; 4] = [
         PendulumReference::Instant,
         PendulumReference::AfterBefore,
         PendulumReference::Centred,
+        PendulumReference::BeforeCorrected,
     ];
 
     /// The command line's name.
@@ -121,6 +129,7 @@ impl PendulumReference {
             PendulumReference::Instant => "instant",
             PendulumReference::AfterBefore => "after-before",
             PendulumReference::Centred => "centred",
+            PendulumReference::BeforeCorrected => "before-corrected",
         }
     }
 }
@@ -130,13 +139,16 @@ crate::error_models::named_choice!(PendulumReference, "pendulum reference");
 /// Foot-flat samples around a stride's shank-vertical ends, each end's
 /// instant included: `start_before` samples before the opening instant and
 /// `start_after` after it, `end_before` before the closing instant and
-/// `end_after` after it. All 0 is the instants alone.
+/// `end_after` after it. All 0 is the instants alone. `corrected`
+/// integrates the spans with the stride's own fitted sensor-error
+/// correction ([`estimate_stride_over_stance`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StillSpans {
     pub start_before: usize,
     pub start_after: usize,
     pub end_before: usize,
     pub end_after: usize,
+    pub corrected: bool,
 }
 
 /// A stride's samples with `lead` samples before its opening
@@ -229,6 +241,14 @@ pub fn estimate_stride(signals: &StrideSignals, options: &StrideOptions) -> Resu
 /// short span (a tenth of a second or so) adds little drift. θ is 0 at the
 /// opening instant, the gyro bias the stride's alone. Without spans, or
 /// when `stance` does not hold them, the instants.
+///
+/// With [`StillSpans::corrected`] the spans' integration is corrected as
+/// the stride's is: the stride is fitted with the references the raw
+/// integration gives, the references are taken again with that fit's
+/// correction (misalignment and biases) applied over the spans, and so on
+/// for [`CORRECTED_PASSES`] passes: a span away from its instant then
+/// carries the sensor's errors as the error model finds them, not the
+/// detected instant's tilt error at g·θ₀ per second.
 pub fn estimate_stride_over_stance(
     stance: &StanceSignals,
     options: &StrideOptions,
@@ -240,98 +260,139 @@ pub fn estimate_stride_over_stance(
     }
     validate(&signals, options)?;
     let gyro_bias_rps = gyro_bias_rps(&signals, options);
-    let references = stance_references(stance, options, gyro_bias_rps, spans)?;
+    let Some(track) = StanceTrack::new(stance, options, gyro_bias_rps, spans) else {
+        let references = pendulum_references(&signals, options, gyro_bias_rps)?;
+        return estimate_with(&signals, options, &references, gyro_bias_rps);
+    };
+    let mut references = track.references(spans, &Compensation::default())?;
+    if spans.corrected {
+        for _ in 0..CORRECTED_PASSES {
+            let (_, compensation, _) =
+                fit_stride(&signals, options, &references, gyro_bias_rps, |_| {})?;
+            references = track.references(spans, &compensation)?;
+        }
+    }
     estimate_with(&signals, options, &references, gyro_bias_rps)
 }
 
-/// The boundary velocities of [`estimate_stride_over_stance`].
-fn stance_references(
-    stance: &StanceSignals,
-    options: &StrideOptions,
-    gyro_bias_rps: f64,
-    spans: StillSpans,
-) -> Result<ReferenceVelocities> {
-    let signals = &stance.signals;
-    let n = signals.omega_rps.len();
-    let stride = stance.stride();
-    let (first, last) = (stance.lead, n.saturating_sub(stance.lag + 1));
-    let fits = n >= 3
-        && stride.omega_rps.len() >= 3
-        && signals.acc_t_mps2.len() == n
-        && signals.acc_n_mps2.len() == n
-        && spans.start_before <= first
-        && first + spans.start_after + spans.end_before < last
-        && last + spans.end_after < n;
-    if !fits {
-        return pendulum_references(&stride, options, gyro_bias_rps);
-    }
-    let half_dt = 0.5 * signals.dt_s;
-    // θ from every sample, 0 at the opening instant.
-    let mut theta = vec![0.0; n];
-    for k in 1..n {
-        theta[k] = theta[k - 1]
-            + half_dt * (signals.omega_rps[k - 1] + signals.omega_rps[k] - 2.0 * gyro_bias_rps);
-    }
-    let theta_first = theta[first];
-    // The world acceleration R(θ)·f − (0, g) and its running integral
-    // u(k), 0 at the opening instant; the pendulum velocity at every sample.
-    let mut velocity_change = Vec::with_capacity(n);
-    let mut pendulum = Vec::with_capacity(n);
-    let mut running = [0.0, 0.0];
-    let mut previous: Option<[f64; 2]> = None;
-    for (k, &angle) in theta.iter().enumerate() {
-        let omega = signals.omega_rps[k] - gyro_bias_rps;
-        let direction = cos_sin(angle - theta_first);
-        let [fx, fy] = rotate(direction, [signals.acc_t_mps2[k], signals.acc_n_mps2[k]]);
-        let acceleration = [fx, fy - crate::GRAVITY_MPS2];
-        if let Some(previous_acceleration) = previous {
-            running[0] += half_dt * (previous_acceleration[0] + acceleration[0]);
-            running[1] += half_dt * (previous_acceleration[1] + acceleration[1]);
+/// Fits of a stride whose span references are corrected
+/// ([`StillSpans::corrected`]) before its last: measured converged after 2
+/// (the treadmill's biases, limits and SLR equal to 3 decimals with 4;
+/// docs/accuracy.md §8).
+pub const CORRECTED_PASSES: usize = 2;
+
+/// What the span references read at every sample of a stance: the running
+/// integrals from the opening instant (θ = 0 there, time negative before
+/// it) and the pendulum velocity R(θ)·ω × (d, L) in the opening instant's
+/// world axes.
+struct StanceTrack {
+    running: Vec<RunningIntegrals>,
+    pendulum: Vec<[f64; 2]>,
+    first: usize,
+    last: usize,
+}
+
+impl StanceTrack {
+    /// `None` when `stance` does not hold the stride and `spans`.
+    fn new(
+        stance: &StanceSignals,
+        options: &StrideOptions,
+        gyro_bias_rps: f64,
+        spans: StillSpans,
+    ) -> Option<Self> {
+        let signals = &stance.signals;
+        let n = signals.omega_rps.len();
+        let stride = stance.stride();
+        let (first, last) = (stance.lead, n.saturating_sub(stance.lag + 1));
+        let fits = n >= 3
+            && stride.omega_rps.len() >= 3
+            && signals.acc_t_mps2.len() == n
+            && signals.acc_n_mps2.len() == n
+            && spans.start_before <= first
+            && first + spans.start_after + spans.end_before < last
+            && last + spans.end_after < n;
+        if !fits {
+            return None;
         }
-        velocity_change.push(running);
-        let lever = [
-            -options.sensor_to_ankle_m * omega,
-            options.sensor_forward_m * omega,
-        ];
-        pendulum.push(rotate(direction, lever));
-        previous = Some(acceleration);
+        let half_dt = 0.5 * signals.dt_s;
+        // θ from every sample, 0 at the opening instant.
+        let mut theta = vec![0.0; n];
+        for k in 1..n {
+            theta[k] = theta[k - 1]
+                + half_dt * (signals.omega_rps[k - 1] + signals.omega_rps[k] - 2.0 * gyro_bias_rps);
+        }
+        let theta_first = theta[first];
+        let mut running = Vec::with_capacity(n);
+        let mut pendulum = Vec::with_capacity(n);
+        let mut total = RunningIntegrals::default();
+        let mut previous: Option<RunningIntegrals> = None;
+        for (k, &angle) in theta.iter().enumerate() {
+            let angle = angle - theta_first;
+            let here = integrand(angle, signals.acc_t_mps2[k], signals.acc_n_mps2[k]);
+            if let Some(previous) = previous {
+                total = total + (previous + here) * half_dt;
+            }
+            running.push(total);
+            previous = Some(here);
+            let omega = signals.omega_rps[k] - gyro_bias_rps;
+            let lever = [
+                -options.sensor_to_ankle_m * omega,
+                options.sensor_forward_m * omega,
+            ];
+            pendulum.push(rotate(cos_sin(angle), lever));
+        }
+        let origin = running[first] * -1.0;
+        for at in &mut running {
+            *at = *at + origin;
+        }
+        Some(StanceTrack {
+            running,
+            pendulum,
+            first,
+            last,
+        })
     }
-    let origin = velocity_change[first];
-    for u in &mut velocity_change {
-        *u = [u[0] - origin[0], u[1] - origin[1]];
+
+    /// The boundary velocities of [`estimate_stride_over_stance`], the
+    /// spans integrated with `compensation`'s correction (none with its
+    /// default).
+    fn references(
+        &self,
+        spans: StillSpans,
+        compensation: &Compensation,
+    ) -> Result<ReferenceVelocities> {
+        let (first, last) = (self.first, self.last);
+        // The corrected velocity change u(k) since the opening instant.
+        let change = |k: usize| {
+            let v = compensation.velocity(&self.running[k]);
+            let v0 = compensation.initial_velocity_mps;
+            [v[0] - v0[0], v[1] - v0[1]]
+        };
+        // v(k) = v(first) + u(k): the start velocity whose mean over the
+        // span is the pendulum's; v(last) = v(k) + (u(last) − u(k))
+        // likewise.
+        let mean = |range: std::ops::RangeInclusive<usize>| {
+            let count = range.clone().count() as f64;
+            let sum = range.fold([0.0, 0.0], |s, k| {
+                let u = change(k);
+                [
+                    s[0] + self.pendulum[k][0] - u[0],
+                    s[1] + self.pendulum[k][1] - u[1],
+                ]
+            });
+            [sum[0] / count, sum[1] / count]
+        };
+        let start_mps = mean(first - spans.start_before..=first + spans.start_after);
+        let [x, y] = mean(last - spans.end_before..=last + spans.end_after);
+        let total = change(last);
+        let end_mps = [x + total[0], y + total[1]];
+        if !(start_mps.iter().chain(&end_mps).all(|v| v.is_finite())) {
+            return Err(rejected(
+                "the stance's reference velocity is not a finite number".to_string(),
+            ));
+        }
+        Ok(ReferenceVelocities { start_mps, end_mps })
     }
-    let mean = |range: std::ops::RangeInclusive<usize>, value: &dyn Fn(usize) -> [f64; 2]| {
-        let count = range.clone().count() as f64;
-        let sum = range.fold([0.0, 0.0], |s, k| {
-            let v = value(k);
-            [s[0] + v[0], s[1] + v[1]]
-        });
-        [sum[0] / count, sum[1] / count]
-    };
-    let total = velocity_change[last];
-    // v(k) = v(first) + u(k): the start velocity whose mean over the span
-    // is the pendulum's; v(last) = v(k) + (u(last) − u(k)) likewise.
-    let start_mps = mean(
-        first - spans.start_before..=first + spans.start_after,
-        &|k| {
-            [
-                pendulum[k][0] - velocity_change[k][0],
-                pendulum[k][1] - velocity_change[k][1],
-            ]
-        },
-    );
-    let end_mps = mean(last - spans.end_before..=last + spans.end_after, &|k| {
-        [
-            pendulum[k][0] + total[0] - velocity_change[k][0],
-            pendulum[k][1] + total[1] - velocity_change[k][1],
-        ]
-    });
-    if !(start_mps.iter().chain(&end_mps).all(|v| v.is_finite())) {
-        return Err(rejected(
-            "the stance's reference velocity is not a finite number".to_string(),
-        ));
-    }
-    Ok(ReferenceVelocities { start_mps, end_mps })
 }
 
 /// Estimates a segment of walking that is not a stride between two

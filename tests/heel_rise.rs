@@ -102,16 +102,16 @@ fn heel_rise_before_the_vertical_is_what_the_pendulum_misses() {
     }
     let instant = index(PendulumReference::Instant);
     let centred = index(PendulumReference::Centred);
+    let corrected = index(PendulumReference::BeforeCorrected);
     for (label, stance, speed, errors_pct) in &rows {
         let worst = |k: usize| errors_pct[k][0].abs().max(errors_pct[k][1].abs());
         match (*label, *stance) {
             // Measured: within 0.1 % whatever the reference; a shank that
             // nearly stops at a still ankle costs nothing.
             ("error-free", "still ankle" | "shank nearly stops, ankle still") => {
-                assert!(
-                    worst(instant) < 0.15 && worst(centred) < 0.15,
-                    "{speed}: {errors_pct:?}"
-                )
+                for k in [instant, centred, corrected] {
+                    assert!(worst(k) < 0.15, "{speed}: {errors_pct:?}")
+                }
             }
             // Measured: at the instant −6.3 / −4.1 / −3.8 % at 0.4 / 1.2 /
             // 1.6 m/s (the ankle's velocity at the vertical, missed at both
@@ -121,6 +121,12 @@ fn heel_rise_before_the_vertical_is_what_the_pendulum_misses() {
                     for error in errors_pct[k] {
                         assert!((-7.0..-3.0).contains(&error), "{speed}: {errors_pct:?}");
                     }
+                }
+                // Measured: the foot flat before both instants, carried
+                // with the stride's correction, halves it: −2.9 / −1.9 /
+                // −1.8 %.
+                for error in errors_pct[corrected] {
+                    assert!((-3.5..-1.0).contains(&error), "{speed}: {errors_pct:?}");
                 }
             }
             _ => {}

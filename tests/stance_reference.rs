@@ -80,7 +80,9 @@ fn boundary_conditions_over_foot_flat_recover_speed_and_incline() {
     // instant, integrating over the span adds g·θ₀ per second (error-free
     // inclines −0.16…−0.23 → −0.19…−0.34). Centred on the instant the
     // offset's effect cancels to first order: the inclines read as at the
-    // instant (−0.16…−0.22 error-free).
+    // instant (−0.16…−0.22 error-free). Before both instants with the
+    // stride's correction carried over the spans (before-corrected):
+    // worst 1.47 % and 0.46 points.
     for w in worst {
         assert!(w[0] < 2.0 && w[1] < 1.0, "{w:?}");
     }
