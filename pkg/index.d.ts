@@ -30,9 +30,11 @@ export interface AnalysisOptions {
    * Where the pendulum boundary conditions are taken: 'centred' (default)
    * averages over the foot flat centred on each shank-vertical instant (at
    * most 0.1 s), 'after-before' after the opening and before the closing
-   * instant, 'instant' the instant alone (the thesis). docs/accuracy.md §7.
+   * instant, 'instant' the instant alone (the thesis), 'before-corrected'
+   * the foot flat before both instants carried with the stride's own
+   * correction. docs/accuracy.md §7–8.
    */
-  pendulum_reference?: 'centred' | 'after-before' | 'instant';
+  pendulum_reference?: 'centred' | 'after-before' | 'instant' | 'before-corrected';
   /**
    * Integrate each stride in 3-D with the gyro's full orientation (default
    * false; needs cabgcs, cabscs or cabscs-sm-numeric with the shank-axis bias).

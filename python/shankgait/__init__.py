@@ -354,8 +354,10 @@ def analyze(
       default: on real walks it made speeds worse, docs/accuracy.md §6).
     * ``pendulum_reference`` — where the pendulum boundary conditions are
       taken: ``"centred"`` (default: averaged over the foot flat centred on
-      each shank-vertical instant, at most 0.1 s), ``"after-before"``, or
-      ``"instant"`` (the thesis, Eq. 5.5); docs/accuracy.md §7.
+      each shank-vertical instant, at most 0.1 s), ``"after-before"``,
+      ``"instant"`` (the thesis, Eq. 5.5; docs/accuracy.md §7) or
+      ``"before-corrected"`` (the foot flat before both instants, carried
+      with the stride's own correction; §8).
     * ``model`` — sensor-error model, one of :data:`MODELS` (default
       ``cabscs-sm-numeric``; thesis ch. 3). ``bias`` — the bias direction
       the ``cabscs-sm-*`` models assume.

@@ -87,7 +87,9 @@ struct Choices {
     /// Where the pendulum boundary conditions are taken: "centred" averages
     /// over the foot flat centred on each shank-vertical instant (at most
     /// 0.1 s), "after-before" after the opening and before the closing
-    /// instant, "instant" takes the instant alone (the thesis).
+    /// instant, "instant" takes the instant alone (the thesis),
+    /// "before-corrected" the foot flat before both instants, carried to
+    /// them with the stride's own fitted correction (docs/accuracy.md §8).
     #[arg(long, default_value_t = PendulumReference::default())]
     pendulum_reference: PendulumReference,
     /// Sensor-error model.
