@@ -184,6 +184,7 @@ const REFERENCE_EXPLANATIONS = {
   centred: 'averaged over the foot flat centred on each shank-vertical instant (at most 0.1 s)',
   'after-before': 'over the foot flat after the opening and before the closing instant',
   instant: 'at the shank-vertical instant alone, the thesis’ choice',
+  'before-corrected': 'over the foot flat before each instant, carried to it with the stride’s own correction (closest on the stroke treadmill walks, but a worse SLR)',
 };
 
 /** What a device file's header says, for the file list. */

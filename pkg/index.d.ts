@@ -16,7 +16,7 @@ export interface Inputs {
 export type LegName = 'left' | 'right';
 export type ErrorModel = 'zero-velocity' | 'cabgcs' | 'cabscs' | 'cabscs-sm-analytic' | 'cabscs-sm-numeric';
 export type BiasHypothesis = 'equal-axes' | 'shank-axis' | 'tangential-axis';
-export type PendulumReference = 'instant' | 'after-before' | 'centred';
+export type PendulumReference = 'instant' | 'after-before' | 'centred' | 'before-corrected';
 
 /** AnalysisOptions of the core; every field is optional and defaults as on the command line. */
 export interface AnalysisOptions {
@@ -31,7 +31,9 @@ export interface AnalysisOptions {
    * Where the pendulum boundary conditions are taken: 'centred' (default)
    * averages over the foot flat centred on each shank-vertical instant (at
    * most 0.1 s), 'after-before' after the opening and before the closing
-   * instant, 'instant' the instant alone (the thesis). docs/accuracy.md §7.
+   * instant, 'instant' the instant alone (the thesis), 'before-corrected'
+   * the foot flat before both instants carried with the stride's own
+   * correction. docs/accuracy.md §7–8.
    */
   pendulum_reference?: PendulumReference;
   /**
