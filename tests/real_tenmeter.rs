@@ -19,6 +19,7 @@ use shankgait::pipeline::read_inputs;
 use shankgait::pipeline::{analyze, AnalysisOptions, LegPair, DEFAULT_SENSOR_TO_ANKLE_M};
 use shankgait::resample::{to_uniform, GapPolicy};
 use shankgait::stats;
+use shankgait::stride::PendulumReference;
 use shankgait::{Leg, GRAVITY_MPS2};
 
 #[path = "support/datasets.rs"]
@@ -48,9 +49,19 @@ struct TrialLeg {
 /// Every recording analysed with the gyro count scale `gyro_scale` and the
 /// sensor-to-ankle distance `sensor_to_ankle_m` (m) on both legs.
 fn analyse_all(gyro_scale: f64, sensor_to_ankle_m: f64) -> Option<Vec<TrialLeg>> {
+    analyse_all_with(gyro_scale, sensor_to_ankle_m, PendulumReference::default())
+}
+
+/// [`analyse_all`] with the pendulum boundary conditions taken as `reference`.
+fn analyse_all_with(
+    gyro_scale: f64,
+    sensor_to_ankle_m: f64,
+    reference: PendulumReference,
+) -> Option<Vec<TrialLeg>> {
     let options = AnalysisOptions {
         mapping: Some(mapping(gyro_scale)),
         sensor_to_ankle_m: LegPair::both(sensor_to_ankle_m),
+        pendulum_reference: reference,
         ..AnalysisOptions::default()
     };
     let results = recordings()?
@@ -197,6 +208,52 @@ fn distance_walked_against_ten_metres() {
         "{}",
         both.mean_speed_mps
     );
+}
+
+#[test]
+fn every_pendulum_boundary_condition_on_the_ten_metre_walks() {
+    // Measured (docs/accuracy.md §7–8), mean error and SD of the distance
+    // walked over both legs, m: none reaches issue #9's ±0.1 m and 0.3 m.
+    let measured = |reference| match reference {
+        PendulumReference::Instant => (-0.39, 0.48),
+        PendulumReference::AfterBefore => (-0.34, 0.48),
+        PendulumReference::Centred => (-0.35, 0.48),
+        PendulumReference::BeforeCorrected => (-0.30, 0.47),
+    };
+    println!("\n| pendulum reference | n | mean error (m) | SD (m) | %RMSE |");
+    println!("|---|---|---|---|---|");
+    for reference in PendulumReference::ALL {
+        let Some(trials) = analyse_all_with(
+            datasets::TENMETER_GYRO_SCALE,
+            DEFAULT_SENSOR_TO_ANKLE_M,
+            reference,
+        ) else {
+            return;
+        };
+        let both = agreement(&trials, None);
+        println!(
+            "| {} | {} | {:+.2} | {:.2} | {:.1} |",
+            reference.name(),
+            both.n,
+            both.mean_error_m,
+            both.sd_m,
+            both.rmse_pct
+        );
+        let (mean_error_m, sd_m) = measured(reference);
+        // Within the printed figures' rounding.
+        assert!(
+            (both.mean_error_m - mean_error_m).abs() <= 0.006,
+            "{}: mean error {} m",
+            reference.name(),
+            both.mean_error_m
+        );
+        assert!(
+            (both.sd_m - sd_m).abs() <= 0.006,
+            "{}: SD {} m",
+            reference.name(),
+            both.sd_m
+        );
+    }
 }
 
 #[test]
