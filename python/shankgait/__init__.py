@@ -118,8 +118,13 @@ class Result:
     def summary(self) -> pd.DataFrame:
         """One row per analysed leg: means over its valid strides
         (``speed_mps``, ``speed_sd_mps``, ``stride_length_m``,
-        ``cadence_steps_per_min``, …), ``rejected_stride_count`` and
-        ``walk_distance_m`` (standing to standing)."""
+        ``cadence_steps_per_min``, …), ``rejected_stride_count``,
+        ``walk_distance_m`` (standing to standing), the sensor position the
+        pendulum used (``sensor_to_ankle_m``, ``sensor_forward_m``) and
+        where it came from (``ankle_source``: ``"options"``, ``"data"`` or
+        ``"fallback"``), the recording's own fit of it, used or not
+        (``ankle_fit_sensor_to_ankle_m``, ``ankle_fit_forward_m``; NaN when
+        the recording does not determine it), and ``three_d_strides``."""
         return _frames.summary(self._dict)
 
     @property

@@ -59,14 +59,21 @@ SUMMARY_KEYS: Schema = (
     ("ambulation", "string"),
 )
 
-#: One row per analysed leg: what the leg was read from and analysed with,
-#: its summary, the strides rejected, and the distance walked standing to
-#: standing (``walk.distance_m``).
+#: One row per analysed leg: what the leg was read from and analysed with
+#: (the sensor position the pendulum used, where it came from and the
+#: recording's own fit of it, used or not: ``ankle``), its summary, the
+#: strides rejected, and the distance walked standing to standing
+#: (``walk.distance_m``).
 SUMMARY_COLUMNS: Schema = (
     ("leg", "string"),
     ("source", "string"),
     ("sample_rate_hz", "float64"),
     ("sensor_to_ankle_m", "float64"),
+    ("sensor_forward_m", "float64"),
+    ("ankle_source", "string"),
+    ("ankle_fit_sensor_to_ankle_m", "float64"),
+    ("ankle_fit_forward_m", "float64"),
+    ("three_d_strides", "bool"),
     ("model", "string"),
     *SUMMARY_KEYS,
     ("rejected_stride_count", "int64"),
@@ -161,12 +168,19 @@ def summary(result: Mapping[str, Any]) -> pd.DataFrame:
     rows = []
     for leg, r in _legs(result):
         s = r.get("summary", {})
+        ankle = r.get("ankle") or {}
+        fit = ankle.get("fit") or {}
         rows.append(
             {
                 "leg": leg,
                 "source": r.get("source"),
                 "sample_rate_hz": r.get("sample_rate_hz"),
                 "sensor_to_ankle_m": r.get("sensor_to_ankle_m"),
+                "sensor_forward_m": ankle.get("sensor_forward_m"),
+                "ankle_source": ankle.get("source"),
+                "ankle_fit_sensor_to_ankle_m": fit.get("sensor_to_ankle_m"),
+                "ankle_fit_forward_m": fit.get("sensor_forward_m"),
+                "three_d_strides": r.get("three_d_strides"),
                 "model": r.get("model"),
                 **{k: s.get(k) for k, _ in SUMMARY_KEYS},
                 "rejected_stride_count": len(r.get("strides", [])) - s.get("stride_count", 0),

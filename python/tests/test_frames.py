@@ -22,7 +22,10 @@ STRIDES = [
 ]
 SUMMARY = [
     ("leg", "string"), ("source", "string"), ("sample_rate_hz", "float64"),
-    ("sensor_to_ankle_m", "float64"), ("model", "string"), ("stride_count", "int64"),
+    ("sensor_to_ankle_m", "float64"), ("sensor_forward_m", "float64"),
+    ("ankle_source", "string"), ("ankle_fit_sensor_to_ankle_m", "float64"),
+    ("ankle_fit_forward_m", "float64"), ("three_d_strides", "bool"),
+    ("model", "string"), ("stride_count", "int64"),
     ("speed_mps", "float64"), ("speed_sd_mps", "float64"), ("stride_length_m", "float64"),
     ("stride_time_s", "float64"), ("cadence_steps_per_min", "float64"),
     ("incline_pct", "float64"), ("stance_pct", "float64"), ("swing_pct", "float64"),
@@ -102,6 +105,11 @@ def test_summary_holds_the_dicts_values(result):
         assert row["rejected_stride_count"] == len(leg["strides"]) - leg["summary"]["stride_count"]
         assert same(row["walk_distance_m"], leg["walk"]["distance_m"])
         assert row["source"] == leg["source"]
+        assert row["ankle_source"] == leg["ankle"]["source"]
+        assert same(row["sensor_forward_m"], leg["ankle"]["sensor_forward_m"])
+        assert same(row["ankle_fit_sensor_to_ankle_m"], leg["ankle"]["fit"]["sensor_to_ankle_m"])
+        assert same(row["ankle_fit_forward_m"], leg["ankle"]["fit"]["sensor_forward_m"])
+        assert row["three_d_strides"] == leg["three_d_strides"]
 
 
 def test_frames_of_one_leg_and_empty(walk):

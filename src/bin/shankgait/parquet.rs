@@ -184,6 +184,11 @@ const SUMMARY: &[(&str, char)] = &[
     ("source", 's'),
     ("sample_rate_hz", 'f'),
     ("sensor_to_ankle_m", 'f'),
+    ("sensor_forward_m", 'f'),
+    ("ankle_source", 's'),
+    ("ankle_fit_sensor_to_ankle_m", 'f'),
+    ("ankle_fit_forward_m", 'f'),
+    ("three_d_strides", 'b'),
     ("model", 's'),
     ("stride_count", 'i'),
     ("speed_mps", 'f'),
@@ -253,6 +258,16 @@ pub fn write_parts(
                 summary.text("source", Some(&r.source));
                 summary.float("sample_rate_hz", Some(r.sample_rate_hz));
                 summary.float("sensor_to_ankle_m", Some(r.sensor_to_ankle_m));
+                let ankle = r.ankle.as_ref();
+                let fit = ankle.and_then(|a| a.fit.as_ref());
+                summary.float("sensor_forward_m", ankle.map(|a| a.sensor_forward_m));
+                summary.text("ankle_source", ankle.map(|a| a.source.as_str()));
+                summary.float(
+                    "ankle_fit_sensor_to_ankle_m",
+                    fit.map(|f| f.sensor_to_ankle_m),
+                );
+                summary.float("ankle_fit_forward_m", fit.map(|f| f.sensor_forward_m));
+                summary.boolean("three_d_strides", r.three_d_strides);
                 summary.text("model", Some(&r.model));
                 summary.int("stride_count", s.stride_count);
                 summary.float("speed_mps", s.speed_mps);
