@@ -425,15 +425,7 @@ mod tests {
             heel_rise: None,
         };
         let at = |t: f64| path.state(t, &omega.state(t));
-        for &t in &[1.05, 1.15, 1.3, 1.45, 1.55] {
-            let s = at(t);
-            for axis in 0..2 {
-                let v = derivative(|x| at(x).position[axis], t);
-                let a = derivative(|x| at(x).velocity[axis], t);
-                assert!((v - s.velocity[axis]).abs() < 1e-6, "t={t}");
-                assert!((a - s.acceleration[axis]).abs() < 1e-4, "t={t}");
-            }
-        }
+        assert_consistent_derivatives(&at, &[1.05, 1.15, 1.3, 1.45, 1.55]);
         assert_eq!(at(0.5).position, from);
         assert_eq!(at(2.0).position, to);
         // Leaves and lands with no jump in position, velocity or acceleration.
@@ -447,21 +439,44 @@ mod tests {
         }
     }
 
-    #[test]
-    fn ankle_rolls_smoothly_through_a_stance_between_two_moves() {
-        let omega = OmegaProfile::new(&[(0.0, 3.0), (0.5, -1.0), (1.5, -1.0), (2.0, 3.0)], 1.0);
-        let roll = [0.03, 0.0];
-        let (first_to, second_to) = ([1.0, 0.0], [2.0, 0.0]);
-        let departure = [first_to[0] + roll[0], first_to[1] + roll[1]];
-        let path = AnklePath {
+    /// The velocity and acceleration `at` gives at each of `times` are the
+    /// numerical derivatives of its position and velocity.
+    fn assert_consistent_derivatives(at: &dyn Fn(f64) -> PointState, times: &[f64]) {
+        for &t in times {
+            let s = at(t);
+            for axis in 0..2 {
+                let v = derivative(|x| at(x).position[axis], t);
+                let a = derivative(|x| at(x).velocity[axis], t);
+                assert!((v - s.velocity[axis]).abs() < 1e-6, "t={t}");
+                assert!((a - s.acceleration[axis]).abs() < 1e-4, "t={t}");
+            }
+        }
+    }
+
+    /// Where the first move of [`stance_between_two_moves`] ends.
+    const FIRST_TO: [f64; 2] = [1.0, 0.0];
+
+    /// A path of two moves, 0–0.6 s to [`FIRST_TO`] and 1.4–2.0 s on to
+    /// (2, 0) from `departure`, with a stance between them rolling by
+    /// `stance_roll` or lifting by `heel_rise`, the heel rising from
+    /// `heel_rise_s`.
+    fn stance_between_two_moves(
+        omega: &OmegaProfile,
+        departure: [f64; 2],
+        stance_roll: [f64; 2],
+        heel_rise: Option<[f64; 2]>,
+        heel_rise_s: f64,
+    ) -> AnklePath {
+        let second_to = [2.0, 0.0];
+        AnklePath {
             start: [0.0, 0.0],
             moves: vec![
                 AnkleMove {
                     start_s: 0.0,
                     end_s: 0.6,
-                    to: first_to,
+                    to: FIRST_TO,
                     knee_from: knee_over_still_ankle([0.0, 0.0], &omega.state(0.0)),
-                    knee_to: knee_over_still_ankle(first_to, &omega.state(0.6)),
+                    knee_to: knee_over_still_ankle(FIRST_TO, &omega.state(0.6)),
                     knee_lift_m: 0.05,
                     heel_rise_s: 0.0,
                 },
@@ -472,12 +487,21 @@ mod tests {
                     knee_from: knee_over_still_ankle(departure, &omega.state(1.4)),
                     knee_to: knee_over_still_ankle(second_to, &omega.state(2.0)),
                     knee_lift_m: 0.05,
-                    heel_rise_s: 1.4,
+                    heel_rise_s,
                 },
             ],
-            stance_roll: roll,
-            heel_rise: None,
-        };
+            stance_roll,
+            heel_rise,
+        }
+    }
+
+    #[test]
+    fn ankle_rolls_smoothly_through_a_stance_between_two_moves() {
+        let omega = OmegaProfile::new(&[(0.0, 3.0), (0.5, -1.0), (1.5, -1.0), (2.0, 3.0)], 1.0);
+        let roll = [0.03, 0.0];
+        let first_to = FIRST_TO;
+        let departure = [first_to[0] + roll[0], first_to[1] + roll[1]];
+        let path = stance_between_two_moves(&omega, departure, roll, None, 1.4);
         let at = |t: f64| path.state(t, &omega.state(t));
         for &t in &[0.65, 0.9, 1.0, 1.2, 1.35] {
             let s = at(t);
@@ -508,48 +532,16 @@ mod tests {
     fn heel_rise_lifts_the_ankle_smoothly_before_the_move() {
         let omega = OmegaProfile::new(&[(0.0, 3.0), (0.5, -0.2), (1.5, -1.0), (2.0, 3.0)], 1.0);
         let rise = [0.01, 0.02];
-        let (first_to, second_to) = ([1.0, 0.0], [2.0, 0.0]);
+        let first_to = FIRST_TO;
         let departure = [first_to[0] + rise[0], first_to[1] + rise[1]];
-        let path = AnklePath {
-            start: [0.0, 0.0],
-            moves: vec![
-                AnkleMove {
-                    start_s: 0.0,
-                    end_s: 0.6,
-                    to: first_to,
-                    knee_from: knee_over_still_ankle([0.0, 0.0], &omega.state(0.0)),
-                    knee_to: knee_over_still_ankle(first_to, &omega.state(0.6)),
-                    knee_lift_m: 0.05,
-                    heel_rise_s: 0.0,
-                },
-                AnkleMove {
-                    start_s: 1.4,
-                    end_s: 2.0,
-                    to: second_to,
-                    knee_from: knee_over_still_ankle(departure, &omega.state(1.4)),
-                    knee_to: knee_over_still_ankle(second_to, &omega.state(2.0)),
-                    knee_lift_m: 0.05,
-                    heel_rise_s: 0.9,
-                },
-            ],
-            stance_roll: [0.0; 2],
-            heel_rise: Some(rise),
-        };
+        let path = stance_between_two_moves(&omega, departure, [0.0; 2], Some(rise), 0.9);
         let at = |t: f64| path.state(t, &omega.state(t));
         // Still from foot flat to the heel rise.
         for t in [0.7, 0.85, 0.9] {
             assert_eq!(at(t).position, first_to);
             assert_eq!(at(t).velocity, [0.0; 2]);
         }
-        for &t in &[0.95, 1.0, 1.15, 1.3, 1.39] {
-            let s = at(t);
-            for axis in 0..2 {
-                let v = derivative(|x| at(x).position[axis], t);
-                let a = derivative(|x| at(x).velocity[axis], t);
-                assert!((v - s.velocity[axis]).abs() < 1e-6, "t={t}");
-                assert!((a - s.acceleration[axis]).abs() < 1e-4, "t={t}");
-            }
-        }
+        assert_consistent_derivatives(&at, &[0.95, 1.0, 1.15, 1.3, 1.39]);
         // Half way through the rise, at its peak speed 1.875 · rise / 0.5 s.
         let middle = at(1.15);
         for axis in 0..2 {
