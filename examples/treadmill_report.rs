@@ -195,7 +195,8 @@ fn main() {
             ankle(Leg::Right)
         );
     }
-    println!("\n| trial | belt m/s | left m/s (valid/rejected) | right m/s (valid/rejected) | SLR |\n|---|---|---|---|---|");
+    println!("\n| trial | belt m/s | left m/s (valid/rejected) | right m/s (valid/rejected) | SLR | the valid strides' SLR on the belt |\n|---|---|---|---|---|---|");
+    let ratio = |value: Option<f64>| value.map_or("–".to_string(), |s| format!("{s:.3}"));
     for r in &results {
         let leg = |leg: Leg| {
             r.legs
@@ -206,13 +207,14 @@ fn main() {
                 })
         };
         println!(
-            "| {} {} | {:.1} | {} | {} | {} |",
+            "| {} {} | {:.1} | {} | {} | {} | {} |",
             r.trial.subject,
             r.trial.trial,
             r.trial.belt_speed_mps,
             leg(Leg::Left),
             leg(Leg::Right),
-            r.slr.map_or("–".to_string(), |s| format!("{s:.3}"))
+            ratio(r.slr),
+            ratio(r.belt_slr)
         );
     }
 }

@@ -402,6 +402,13 @@ pub struct TreadmillResult {
     /// (leg, trial-mean speed m/s, valid strides, rejected strides).
     pub legs: Vec<(Leg, f64, usize, usize)>,
     pub slr: Option<f64>,
+    /// The SLR the valid strides have on the belt, the truth for `slr`:
+    /// each stride's length relative to the belt is the belt speed times
+    /// its duration, so this is the ratio of the legs' mean valid stride
+    /// times (same legs as `slr`). 1 over all strides of both legs, but not
+    /// over the valid ones when a leg's rejected strides are longer or
+    /// shorter than its kept ones.
+    pub belt_slr: Option<f64>,
     /// Each leg's sensor position relative to the ankle and its source.
     pub ankles: Vec<(Leg, Option<crate::result::AnkleReport>)>,
 }
@@ -440,10 +447,18 @@ pub fn analyze_treadmill_trial(
         .iter()
         .map(|(leg, r)| (leg, r.ankle.clone()))
         .collect();
+    let result = &analysis.result;
+    let stride_time = |leg: Leg| result.legs.get(leg).and_then(|r| r.summary.stride_time_s);
+    let (numerator, denominator) = crate::trial::slr_legs(result.symmetry.paretic);
+    let belt_slr = match (stride_time(numerator), stride_time(denominator)) {
+        (Some(n), Some(d)) if d > 0.0 => Some(n / d),
+        _ => None,
+    };
     Ok(TreadmillResult {
         trial: trial.clone(),
         legs,
-        slr: analysis.result.symmetry.slr,
+        slr: result.symmetry.slr,
+        belt_slr,
         ankles,
     })
 }

@@ -87,6 +87,30 @@ fn stride_length_ratio_is_one_on_a_treadmill() {
 }
 
 #[test]
+fn stride_length_ratio_against_the_valid_strides_on_the_belt() {
+    // Measured: the valid strides' own SLR on the belt (the ratio of their
+    // mean stride times) is 0.954 on MR001 FBIC04, whose paretic leg loses
+    // its longest strides to the duration check, and within 0.003 of 1
+    // elsewhere; the default's SLR is 0.080 from it there (two errors
+    // that cancel against 1), within 0.039 on the other trials
+    // (docs/accuracy.md §8 (d)).
+    for r in results(&AnalysisOptions::default()) {
+        let (slr, truth) = (r.slr.unwrap(), r.belt_slr.unwrap());
+        let label = format!("{} {}", r.trial.subject, r.trial.trial);
+        if label == "1019_MR001 FBIC04" {
+            assert!((truth - 0.954).abs() < 0.002, "{label}: {truth}");
+            assert!(
+                (slr - truth - 0.080).abs() < 0.002,
+                "{label}: {slr} against {truth}"
+            );
+        } else {
+            assert!((truth - 1.0).abs() < 0.005, "{label}: {truth}");
+            assert!((slr - truth).abs() < 0.04, "{label}: {slr} against {truth}");
+        }
+    }
+}
+
+#[test]
 fn bias_falls_with_the_sensor_to_ankle_distance() {
     let biases: Vec<f64> = [0.20, 0.35]
         .into_iter()
