@@ -448,12 +448,9 @@ pub fn analyze_treadmill_trial(
         .map(|(leg, r)| (leg, r.ankle.clone()))
         .collect();
     let result = &analysis.result;
-    let stride_time = |leg: Leg| result.legs.get(leg).and_then(|r| r.summary.stride_time_s);
-    let (numerator, denominator) = crate::trial::slr_legs(result.symmetry.paretic);
-    let belt_slr = match (stride_time(numerator), stride_time(denominator)) {
-        (Some(n), Some(d)) if d > 0.0 => Some(n / d),
-        _ => None,
-    };
+    let belt_slr = crate::trial::leg_ratio(&result.legs, result.symmetry.paretic, |summary| {
+        summary.stride_time_s
+    });
     Ok(TreadmillResult {
         trial: trial.clone(),
         legs,

@@ -97,9 +97,6 @@ fn still_spans(
     if !held(events.end..=events.end + spans.end_after) {
         (spans.end_before, spans.end_after) = (0, 0);
     }
-    if spans.start_before + spans.start_after + spans.end_before + spans.end_after == 0 {
-        spans.corrected = false;
-    }
     spans
 }
 

@@ -151,6 +151,14 @@ pub struct StillSpans {
     pub corrected: bool,
 }
 
+impl StillSpans {
+    /// No sample on either side of either instant: the boundary
+    /// conditions at the instants alone, corrected or not.
+    pub fn is_instants(&self) -> bool {
+        self.start_before + self.start_after + self.end_before + self.end_after == 0
+    }
+}
+
 /// A stride's samples with `lead` samples before its opening
 /// shank-vertical instant and `lag` after its closing one: the stride is
 /// `signals[lead..len − lag]`.
@@ -268,7 +276,7 @@ fn references_over_stance(
     spans: StillSpans,
 ) -> Result<ReferenceVelocities> {
     let signals = stance.stride();
-    if spans == StillSpans::default() {
+    if spans.is_instants() {
         return pendulum_references(&signals, options, gyro_bias_rps);
     }
     validate(&signals, options)?;

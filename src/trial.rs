@@ -59,15 +59,26 @@ pub fn slr_legs(paretic: Option<Leg>) -> (Leg, Leg) {
     }
 }
 
+/// The ratio of a summary value between the legs as the SLR takes it
+/// (paretic / non-paretic, else left / right; [`slr_legs`]): `None` when
+/// either leg lacks it or the denominator is not positive.
+pub fn leg_ratio(
+    legs: &Legs,
+    paretic: Option<Leg>,
+    value: impl Fn(&LegSummary) -> Option<f64>,
+) -> Option<f64> {
+    let of = |leg: Leg| legs.get(leg).and_then(|r| value(&r.summary));
+    let (numerator, denominator) = slr_legs(paretic);
+    match (of(numerator), of(denominator)) {
+        (Some(n), Some(d)) if d > 0.0 => Some(n / d),
+        _ => None,
+    }
+}
+
 /// Left/right symmetry: SLR = paretic / non-paretic stride length when the
 /// paretic side is known, otherwise left / right (conventions §4).
 pub fn symmetry(legs: &Legs, paretic: Option<Leg>) -> Symmetry {
-    let stride_length = |leg: Leg| legs.get(leg).and_then(|r| r.summary.stride_length_m);
-    let (numerator, denominator) = slr_legs(paretic);
-    let slr = match (stride_length(numerator), stride_length(denominator)) {
-        (Some(n), Some(d)) if d > 0.0 => Some(n / d),
-        _ => None,
-    };
+    let slr = leg_ratio(legs, paretic, |summary| summary.stride_length_m);
     let cadences: Vec<f64> = legs
         .iter()
         .filter_map(|(_, r)| r.summary.cadence_steps_per_min)
