@@ -40,6 +40,8 @@ import {
   strideRows,
 } from './report.js';
 
+const LEGS = ['left', 'right'];
+
 const TEMPLATE = `
 <link rel="stylesheet" href="${new URL('./vendor/uPlot.min.css', import.meta.url)}">
 <link rel="stylesheet" href="${new URL('./element.css', import.meta.url)}">
@@ -78,7 +80,7 @@ const TEMPLATE = `
       <legend>pendulum velocity</legend>
       <p class="hint">The pendulum velocity v = ω × r at each end of a stride corrects its drift (thesis Eq. 5.5); r is where the sensor sits relative to the ankle. Each result shows under “Sensor position” what the recording’s foot flat says about r. Using that fit instead of the distance above is off by default: it finds the sensor within 1.1 cm on simulated walks, but on the stroke patients’ recordings it made speeds worse (docs/accuracy.md §6). A leg whose recording does not determine it keeps the distance, with a notice.</p>
       <div class="grid">
-        ${['left', 'right'].map((leg) => `<label class="inline"><input type="checkbox" data-option="ankle_from_data.${leg}">${leg[0].toUpperCase()}${leg.slice(1)}: sensor position from the recording</label>`).join('')}
+        ${LEGS.map((leg) => `<label class="inline"><input type="checkbox" data-option="ankle_from_data.${leg}">${leg[0].toUpperCase()}${leg.slice(1)}: sensor position from the recording</label>`).join('')}
         <label>Boundary conditions taken<select data-option="pendulum_reference" data-role="references"></select></label>
         <label class="inline"><input type="checkbox" data-option="three_d_strides">3-D strides (needs the cabgcs, cabscs or cabscs-sm-numeric model with the shank-axis bias)</label>
       </div>
@@ -88,7 +90,7 @@ const TEMPLATE = `
       <legend>sensor mounting</legend>
       <p class="hint">Automatic finds the shank axis from standing still or mid-stance and the sagittal axis from the swing. A manual mounting names the sensor axis pointing to the person's right and the one along the shank from ankle to knee, e.g. <code>sagittal=-z,up=+x</code> (axes ±x, ±y, ±z or three numbers).</p>
       <div class="grid">
-        ${['left', 'right'].map((leg) => `
+        ${LEGS.map((leg) => `
         <div class="mounting-field">
           <label>${leg[0].toUpperCase()}${leg.slice(1)} sensor<select data-role="mounting-mode-${leg}">
             <option value="automatic">automatic</option><option value="manual">manual</option>
@@ -164,7 +166,6 @@ const STRIDE_ROWS_PER_PAGE = 5000;
 const ROLE_LABELS = { two_leg: 'both legs (one file)', left: 'left leg', right: 'right leg' };
 /** Option keys that have their own controls; every other numeric default goes under "Advanced". */
 const MAIN_OPTIONS = new Set(['sensor_to_ankle_m', 'model', 'paretic', 'mapping', 'bias', 'mounting', 'ankle_from_data', 'pendulum_reference', 'three_d_strides']);
-const LEGS = ['left', 'right'];
 /**
  * One line per bias hypothesis of the cabscs-sm models (`BiasHypothesis` in
  * src/error_models.rs, where the reasons are measured); the core lists the names.
@@ -186,6 +187,18 @@ const REFERENCE_EXPLANATIONS = {
   instant: 'at the shank-vertical instant alone, the thesis’ choice',
   'before-corrected': 'over the foot flat before each instant, carried to it with the stride’s own correction (closest on the stroke treadmill walks, but a worse SLR)',
 };
+
+/**
+ * The core's names for a choice as options of `select`, the default marked
+ * and each with its line from `explanations` when it has one.
+ */
+function appendChoices(select, names, defaultName, explanations) {
+  for (const name of names) {
+    const label = name === defaultName ? `${name} (default)` : name;
+    const why = explanations[name];
+    select.append(element('option', { value: name }, why ? `${label} — ${why}` : label));
+  }
+}
 
 /** What a device file's header says, for the file list. */
 function devicePreview(device) {
@@ -307,17 +320,8 @@ export class ShankGaitAnalyzer extends HTMLElement {
       this.$('mcid').textContent = mcidSentence(thresholds);
       const select = this.$('models');
       for (const model of models) select.append(element('option', { value: model }, model));
-      const biasSelect = this.$('biases');
-      for (const bias of biases) {
-        const name = bias === options.bias ? `${bias} (default)` : bias;
-        biasSelect.append(element('option', { value: bias }, BIAS_EXPLANATIONS[bias] ? `${name} — ${BIAS_EXPLANATIONS[bias]}` : name));
-      }
-      const referenceSelect = this.$('references');
-      for (const reference of references) {
-        const name = reference === options.pendulum_reference ? `${reference} (default)` : reference;
-        const why = REFERENCE_EXPLANATIONS[reference];
-        referenceSelect.append(element('option', { value: reference }, why ? `${name} — ${why}` : name));
-      }
+      appendChoices(this.$('biases'), biases, options.bias, BIAS_EXPLANATIONS);
+      appendChoices(this.$('references'), references, options.pendulum_reference, REFERENCE_EXPLANATIONS);
       for (const control of this.root.querySelectorAll('[data-option]')) {
         const value = getPath(options, control.dataset.option);
         if (control.type === 'checkbox') control.checked = value === true;
