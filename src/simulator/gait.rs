@@ -546,7 +546,8 @@ pub(crate) fn plan_leg(
             heel_rise_s = e.start - rise.before_vertical_s;
             if !(heel_rise_s > previous.end_s && heel_rise_s < start_s) {
                 return Err(Error::Option(format!(
-                    "the heel rise {} s before the shank-vertical instant at {:.3} s falls                      outside its stance's foot flat ({:.3}–{start_s:.3} s)",
+                    "the heel rise {} s before the shank-vertical instant at {:.3} s falls \
+                     outside its stance's foot flat ({:.3}–{start_s:.3} s)",
                     rise.before_vertical_s, e.start, previous.end_s
                 )));
             }
